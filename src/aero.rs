@@ -1,0 +1,206 @@
+//! Rotor aerodynamics: the ground-effect factor `C_IGE(h)` of each rotor and the thrust and
+//! reaction torque it produces.
+//!
+//! All models return the **thrust ratio at constant rotor speed** `F/F∞` (which, with the
+//! torque `C_Q·ω²` unchanged, is also the ratio at constant power, as in He et al.'s eq. (4) of
+//! paper 000). Betz, Cheeseman–Bennett and Hayden give the *power* ratio at constant thrust
+//! `P/P∞` (paper 000 eqs. 1–3); momentum theory (`P ∝ F^{3/2}`) turns it into the thrust ratio at
+//! constant power, `F/F∞ = (P∞/P)^{2/3}`. Those three diverge as `h → 0`, so they are clamped to
+//! `[1, max_factor]`; He's finite model needs no clamp. Beyond the cut-off height, or when the
+//! rotor's ray hits nothing, the factor is exactly 1.
+
+use serde::{Deserialize, Serialize};
+
+/// A ground-effect model, chosen per rotor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum GroundEffect {
+    /// He et al. finite model, `1 + Ca·exp(−Cb·h/R)` (paper 000 eqs. 4 and 12).
+    He {
+        /// Maximum thrust increase `Ca` (the factor at h = 0 is `1 + Ca`).
+        ca: f64,
+        /// Decay rate `Cb` in rotor radii.
+        cb: f64,
+    },
+    /// Cheeseman–Bennett, `P/P∞ = 1/(1 + (R/4h)²)` (eq. 2).
+    CheesemanBennett {
+        /// Upper clamp of the thrust factor.
+        #[serde(default = "default_max_factor")]
+        max_factor: f64,
+    },
+    /// Betz, `P/P∞ = 2h/R`, valid for `h ≪ R` (eq. 1).
+    Betz {
+        /// Upper clamp of the thrust factor.
+        #[serde(default = "default_max_factor")]
+        max_factor: f64,
+    },
+    /// Hayden, `P/P∞ = 1/(A + B·(2R/h)²)` (eq. 3).
+    Hayden {
+        /// Coefficient `A` (1 recovers the free-air value far from the ground).
+        a: f64,
+        /// Coefficient `B`.
+        b: f64,
+        /// Upper clamp of the thrust factor.
+        #[serde(default = "default_max_factor")]
+        max_factor: f64,
+    },
+    /// No ground effect: the factor is always 1.
+    None,
+}
+
+fn default_max_factor() -> f64 {
+    4.0
+}
+
+impl GroundEffect {
+    /// Thrust factor `C_IGE` at height `height_m` above the surface for a rotor of radius
+    /// `radius_m`. `None` height (no surface within the cut-off) gives 1.
+    pub fn factor(&self, height_m: Option<f64>, radius_m: f64) -> f64 {
+        let Some(h) = height_m else { return 1.0 };
+        let h = h.max(0.0);
+        let from_power_ratio = |p_ratio: f64, max: f64| -> f64 {
+            if p_ratio <= 0.0 {
+                return max;
+            }
+            (1.0 / p_ratio).powf(2.0 / 3.0).clamp(1.0, max)
+        };
+        match *self {
+            GroundEffect::He { ca, cb } => 1.0 + ca * (-cb * h / radius_m).exp(),
+            GroundEffect::CheesemanBennett { max_factor } => {
+                if h == 0.0 {
+                    return max_factor;
+                }
+                let q = radius_m / (4.0 * h);
+                from_power_ratio(1.0 / (1.0 + q * q), max_factor)
+            }
+            GroundEffect::Betz { max_factor } => from_power_ratio(2.0 * h / radius_m, max_factor),
+            GroundEffect::Hayden { a, b, max_factor } => {
+                if h == 0.0 {
+                    return max_factor;
+                }
+                let q = 2.0 * radius_m / h;
+                from_power_ratio(1.0 / (a + b * q * q), max_factor)
+            }
+            GroundEffect::None => 1.0,
+        }
+    }
+
+    /// Checks the coefficients; returns the offending field and why.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        let finite_pos = |name: &'static str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err((name, format!("must be finite and ≥ 0, got {v}")))
+            }
+        };
+        match *self {
+            GroundEffect::He { ca, cb } => {
+                finite_pos("ca", ca)?;
+                finite_pos("cb", cb)?;
+                if cb == 0.0 {
+                    return Err(("cb", "must be > 0 (the effect never decays)".into()));
+                }
+                Ok(())
+            }
+            GroundEffect::CheesemanBennett { max_factor } | GroundEffect::Betz { max_factor } => {
+                max_factor_ok(max_factor)
+            }
+            GroundEffect::Hayden { a, b, max_factor } => {
+                finite_pos("a", a)?;
+                finite_pos("b", b)?;
+                max_factor_ok(max_factor)
+            }
+            GroundEffect::None => Ok(()),
+        }
+    }
+}
+
+fn max_factor_ok(v: f64) -> Result<(), (&'static str, String)> {
+    if v.is_finite() && v >= 1.0 {
+        Ok(())
+    } else {
+        Err(("max_factor", format!("must be finite and ≥ 1, got {v}")))
+    }
+}
+
+/// A rotor's free-air propeller constants (eq. 8 and the torque of eq. 6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Propeller {
+    /// Rotor radius R.
+    pub radius_m: f64,
+    /// Thrust coefficient `C_F` in N·s²/rad².
+    pub c_f: f64,
+    /// Counter-torque coefficient `C_Q` in N·m·s²/rad².
+    pub c_q: f64,
+}
+
+impl Propeller {
+    /// Free-air thrust `C_F·ω²` (eq. 8).
+    pub fn thrust_free_n(&self, omega_rad_s: f64) -> f64 {
+        self.c_f * omega_rad_s * omega_rad_s
+    }
+
+    /// Aerodynamic drag torque `C_Q·ω²` on the propeller.
+    pub fn torque_nm(&self, omega_rad_s: f64) -> f64 {
+        self.c_q * omega_rad_s * omega_rad_s
+    }
+
+    /// Rotor speed that gives `thrust_n` in free air: the inverse of eq. (8), which the
+    /// controllers use without knowledge of the ground effect.
+    pub fn omega_for_thrust(&self, thrust_n: f64) -> f64 {
+        (thrust_n.max(0.0) / self.c_f).sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn he_model_matches_eq_12() {
+        let ge = GroundEffect::He { ca: 3.11, cb: 3.56 };
+        let r = 0.34;
+        assert!((ge.factor(Some(0.0), r) - 4.11).abs() < 1e-12);
+        let expect = 1.0 + 3.11 * (-3.56f64 * 0.3 / 0.34).exp();
+        assert!((ge.factor(Some(0.3), r) - expect).abs() < 1e-12);
+        assert_eq!(ge.factor(None, r), 1.0);
+    }
+
+    #[test]
+    fn power_ratio_models_follow_momentum_theory() {
+        let r = 0.34;
+        let cb = GroundEffect::CheesemanBennett { max_factor: 4.0 };
+        // At h = R/4 the power ratio is 1/2, so the thrust ratio is 2^(2/3).
+        assert!((cb.factor(Some(r / 4.0), r) - 2f64.powf(2.0 / 3.0)).abs() < 1e-12);
+        // Far away it tends to 1.
+        assert!((cb.factor(Some(100.0), r) - 1.0).abs() < 1e-5);
+        let betz = GroundEffect::Betz { max_factor: 4.0 };
+        assert!((betz.factor(Some(r / 4.0), r) - 2f64.powf(2.0 / 3.0)).abs() < 1e-12);
+        assert_eq!(betz.factor(Some(r), r), 1.0);
+        assert_eq!(betz.factor(Some(0.0), r), 4.0);
+        let hay = GroundEffect::Hayden {
+            a: 1.0,
+            b: 0.01,
+            max_factor: 4.0,
+        };
+        let p = 1.0 / (1.0 + 0.01 * 4.0f64);
+        assert!((hay.factor(Some(r), r) - (1.0 / p).powf(2.0 / 3.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_coefficients_are_refused() {
+        assert!(GroundEffect::He { ca: -1.0, cb: 3.0 }.validate().is_err());
+        assert!(GroundEffect::He { ca: 1.0, cb: 0.0 }.validate().is_err());
+        assert!(GroundEffect::Betz { max_factor: 0.5 }.validate().is_err());
+        assert!(
+            GroundEffect::He {
+                ca: f64::NAN,
+                cb: 1.0
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,205 @@
+//! Controllers of the 2-DOF bench (paper 000, Fig. 6): an altitude PID with all three
+//! closed-loop poles at `−p_z` on the nominal plant `1/(m·s²)`, a disturbance observer on the
+//! altitude loop, a pitch PD with both poles at `−p_θ` on `1/(J·s²)`, allocation by eq. (18b) and
+//! the inverse of eq. (8) (no knowledge of the ground effect) for the rotor speed references.
+//!
+//! Pole placement: `m·s³ + K_d·s² + K_p·s + K_i = m·(s + p)³` gives `K_d = 3mp`, `K_p = 3mp²`,
+//! `K_i = mp³`; `J·s² + K_d·s + K_p = J·(s + p)²` gives `K_d = 2Jp`, `K_p = Jp²`. The derivative
+//! acts on the measured velocity (rate feedback, so reference steps do not kick), and gravity is
+//! fed forward with the nominal mass.
+//!
+//! The disturbance observer estimates `d = m·dv/dt − u` through a first-order filter of cutoff
+//! `g`: `d̂ = g·m·v − x`, `dx/dt = −g·x + g·(u + g·m·v)`, where `u` is the net vertical force the
+//! controller commanded; `d̂` is subtracted from the next command.
+
+use serde::{Deserialize, Serialize};
+
+/// Gains of the bench controllers, from the world file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BenchControlParams {
+    /// Triple pole of the altitude loop, rad/s (paper: 10).
+    #[serde(default = "d_alt_pole")]
+    pub altitude_pole_rad_s: f64,
+    /// Double pole of the pitch loop, rad/s (paper: 30).
+    #[serde(default = "d_pitch_pole")]
+    pub pitch_pole_rad_s: f64,
+    /// Cutoff of the disturbance observer's filter, rad/s; 0 turns it off.
+    #[serde(default = "d_dob")]
+    pub dob_cutoff_rad_s: f64,
+}
+
+fn d_alt_pole() -> f64 {
+    10.0
+}
+fn d_pitch_pole() -> f64 {
+    30.0
+}
+fn d_dob() -> f64 {
+    20.0
+}
+
+impl Default for BenchControlParams {
+    fn default() -> Self {
+        Self {
+            altitude_pole_rad_s: d_alt_pole(),
+            pitch_pole_rad_s: d_pitch_pole(),
+            dob_cutoff_rad_s: d_dob(),
+        }
+    }
+}
+
+/// What the bench controller is fed each control step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BenchFeedback {
+    /// Altitude, m.
+    pub z_m: f64,
+    /// Vertical velocity, m/s.
+    pub vz_m_s: f64,
+    /// Pitch, rad.
+    pub pitch_rad: f64,
+    /// Pitch rate, rad/s.
+    pub pitch_rate_rad_s: f64,
+}
+
+/// Output of one control step.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BenchCommand {
+    /// Total vertical thrust reference `T_z,ref`, N.
+    pub thrust_z_n: f64,
+    /// Pitch torque reference `T_θ,ref`, N·m.
+    pub torque_pitch_nm: f64,
+    /// Rotor thrust references `[F1, F2]` by eq. (18b), N.
+    pub rotor_thrust_n: [f64; 2],
+}
+
+/// Altitude PID + DOB and pitch PD of the bench.
+#[derive(Debug, Clone)]
+pub struct BenchController {
+    mass_kg: f64,
+    gravity_m_s2: f64,
+    arm_m: f64,
+    kp_z: f64,
+    ki_z: f64,
+    kd_z: f64,
+    kp_th: f64,
+    kd_th: f64,
+    dob_g: f64,
+    integral_z: f64,
+    dob_x: f64,
+    last_net_force_n: f64,
+    initialised: bool,
+}
+
+impl BenchController {
+    /// Gains by pole placement on the nominal mass `mass_kg`, inertia `inertia_kg_m2` and arm
+    /// `arm_m` (half the rotor spacing).
+    pub fn new(
+        params: &BenchControlParams,
+        mass_kg: f64,
+        inertia_kg_m2: f64,
+        arm_m: f64,
+        gravity_m_s2: f64,
+    ) -> Self {
+        let pz = params.altitude_pole_rad_s;
+        let pt = params.pitch_pole_rad_s;
+        Self {
+            mass_kg,
+            gravity_m_s2,
+            arm_m,
+            kp_z: 3.0 * mass_kg * pz * pz,
+            ki_z: mass_kg * pz * pz * pz,
+            kd_z: 3.0 * mass_kg * pz,
+            kp_th: inertia_kg_m2 * pt * pt,
+            kd_th: 2.0 * inertia_kg_m2 * pt,
+            dob_g: params.dob_cutoff_rad_s,
+            integral_z: 0.0,
+            dob_x: 0.0,
+            last_net_force_n: 0.0,
+            initialised: false,
+        }
+    }
+
+    /// One control step of length `dt_s` towards `z_ref_m`, `pitch_ref_rad`.
+    pub fn update(
+        &mut self,
+        fb: &BenchFeedback,
+        z_ref_m: f64,
+        pitch_ref_rad: f64,
+        dt_s: f64,
+    ) -> BenchCommand {
+        let m = self.mass_kg;
+        let g = self.dob_g;
+        if !self.initialised {
+            // Start the observer at rest: x such that d̂ = 0.
+            self.dob_x = g * m * fb.vz_m_s;
+            self.initialised = true;
+        }
+        // Disturbance observer update with the force commanded last step.
+        let d_hat = if g > 0.0 {
+            self.dob_x +=
+                dt_s * (-g * self.dob_x + g * (self.last_net_force_n + g * m * fb.vz_m_s));
+            g * m * fb.vz_m_s - self.dob_x
+        } else {
+            0.0
+        };
+        let e_z = z_ref_m - fb.z_m;
+        let integral = self.integral_z + e_z * dt_s;
+        let u_pid = self.kp_z * e_z + self.ki_z * integral - self.kd_z * fb.vz_m_s;
+        let wanted = u_pid - d_hat + m * self.gravity_m_s2;
+        let e_th = pitch_ref_rad - fb.pitch_rad;
+        let torque = self.kp_th * e_th - self.kd_th * fb.pitch_rate_rad_s;
+        let rotor_thrust_n = allocate(wanted, torque, fb.pitch_rad, self.arm_m);
+        // What the rotors will actually be asked for, after the allocation's limits.
+        let thrust_z = (rotor_thrust_n[0] + rotor_thrust_n[1]) * fb.pitch_rad.cos();
+        // Anti-windup: integrate only while the collective is not limited.
+        if (thrust_z - wanted).abs() < 1e-9 * (1.0 + wanted.abs()) {
+            self.integral_z = integral;
+        }
+        // The observer must see the force actually commanded, not the one wanted.
+        self.last_net_force_n = thrust_z - m * self.gravity_m_s2;
+        BenchCommand {
+            thrust_z_n: thrust_z,
+            torque_pitch_nm: torque,
+            rotor_thrust_n,
+        }
+    }
+}
+
+/// Eq. (18b): rotor thrusts from the vertical thrust and the pitch torque. Rotor thrusts cannot
+/// be negative; when eq. (18b) would ask for that, the collective is raised just enough to keep
+/// the torque (attitude before altitude), so the torque is always delivered exactly.
+pub fn allocate(thrust_z_n: f64, torque_nm: f64, pitch_rad: f64, arm_m: f64) -> [f64; 2] {
+    let c = pitch_rad.cos().max(0.1);
+    let b = torque_nm / (2.0 * arm_m);
+    let a = (thrust_z_n / (2.0 * c)).max(b.abs());
+    [a + b, a - b]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn allocation_inverts_eq_18a() {
+        let (fz, t, th, l) = (70.0, 3.0, 0.05, 0.63);
+        let [f1, f2] = allocate(fz, t, th, l);
+        assert!(((f1 + f2) * th.cos() - fz).abs() < 1e-9);
+        assert!(((f1 - f2) * l - t).abs() < 1e-9);
+    }
+
+    #[test]
+    fn pole_placement_gives_a_triple_pole() {
+        // Characteristic polynomial m s^3 + kd s^2 + kp s + ki must vanish (with two
+        // derivatives) at s = -p.
+        let c = BenchController::new(&BenchControlParams::default(), 7.0, 2.34, 0.63, 9.81);
+        let p = -10.0f64;
+        let poly = |s: f64| 7.0 * s.powi(3) + c.kd_z * s * s + c.kp_z * s + c.ki_z;
+        let d1 = |s: f64| 21.0 * s * s + 2.0 * c.kd_z * s + c.kp_z;
+        let d2 = |s: f64| 42.0 * s + 2.0 * c.kd_z;
+        assert!(poly(p).abs() < 1e-9 && d1(p).abs() < 1e-9 && d2(p).abs() < 1e-9);
+        let q = -30.0f64;
+        assert!((2.34 * q * q + c.kd_th * q + c.kp_th).abs() < 1e-9);
+        assert!((2.0 * 2.34 * q + c.kd_th).abs() < 1e-9);
+    }
+}

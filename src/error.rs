@@ -1,0 +1,112 @@
+//! Typed errors of the library: every failure a user can cause names the file, the line (where
+//! there is one) and the field at fault, or — for a run that diverges — the time, the body and the
+//! quantity.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while loading, validating or running a simulation.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating-system error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A TOML file does not parse or does not match the schema.
+    #[error("{path}:{line}:{column}: {message}")]
+    Toml {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the fault.
+        line: usize,
+        /// 1-based column of the fault.
+        column: usize,
+        /// What is wrong (the TOML parser's or schema's words).
+        message: String,
+    },
+    /// A URDF file does not parse.
+    #[error("{path}:{line}: malformed URDF: {message}")]
+    Urdf {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the fault (0 when the parser gave none).
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// A value parses but is not physical or not allowed.
+    #[error("{path}{}: `{field}`: {message}", line.map(|l| format!(":{l}")).unwrap_or_default())]
+    Invalid {
+        /// The file the value comes from.
+        path: PathBuf,
+        /// 1-based line of the field, when it could be located.
+        line: Option<usize>,
+        /// Dotted path of the field (`rotor[0].radius_m`).
+        field: String,
+        /// Why it is refused.
+        message: String,
+    },
+    /// A name (link, joint, rotor, key) that the model or world does not have.
+    #[error("{path}: unknown {kind} `{name}`{}", if known.is_empty() { String::new() } else { format!(" (known: {})", known.join(", ")) })]
+    UnknownName {
+        /// The file that uses the name.
+        path: PathBuf,
+        /// What kind of thing the name was meant to be ("link", "joint", …).
+        kind: &'static str,
+        /// The name as written.
+        name: String,
+        /// The names that exist.
+        known: Vec<String>,
+    },
+    /// The simulation produced a non-finite or out-of-limit state and was stopped.
+    #[error("simulation diverged at t = {t_s:.4} s: {body} {quantity} = {value}")]
+    Diverged {
+        /// Simulation time of the failed step.
+        t_s: f64,
+        /// The body or rotor at fault.
+        body: String,
+        /// The quantity that left its range.
+        quantity: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A recording could not be written.
+    #[error("recording {path}: {message}")]
+    Recording {
+        /// The recording file.
+        path: PathBuf,
+        /// What failed.
+        message: String,
+    },
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+impl Error {
+    /// An [`Error::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    /// An [`Error::Invalid`] without a known line.
+    pub fn invalid(
+        path: impl Into<PathBuf>,
+        field: impl Into<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        Error::Invalid {
+            path: path.into(),
+            line: None,
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+}

@@ -1,0 +1,293 @@
+//! Vehicle models: a URDF (bodies, joints, visuals, mass properties) plus a sidecar TOML of the
+//! same stem holding what URDF cannot — rotors with their propeller, motor, ESC and
+//! ground-effect constants, keyed by link name, and the vehicle's kind and nominal values.
+//!
+//! The URDF is parsed with urdf-rs (the parser rapier3d-urdf uses) so that its errors can be
+//! reported with the file and line, and so that `<dynamics damping>` — which rapier3d-urdf
+//! ignores — can be applied to the multibody joints by [`crate::sim`].
+
+use crate::aero::{GroundEffect, Propeller};
+use crate::error::{Error, Result};
+use crate::motor::{EscParams, MotorParams};
+use crate::toml_util;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+/// What the model is, which decides its controller.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum VehicleKind {
+    /// Paper 000's 2-DOF bench: a carriage on a vertical prismatic joint, a beam on a pitch joint.
+    Bench {
+        /// The beam link (its pose gives the pitch).
+        beam_link: String,
+        /// The vertical prismatic joint.
+        lift_joint: String,
+        /// The revolute pitch joint (axis +y).
+        pitch_joint: String,
+        /// Nominal moving mass the controllers are designed on, kg (Table I: 7.0).
+        nominal_mass_kg: f64,
+        /// Nominal pitch inertia the controllers are designed on, kg·m² (Table I: 2.34).
+        nominal_pitch_inertia_kg_m2: f64,
+    },
+}
+
+/// One rotor as the sidecar describes it.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorSpec {
+    /// The URDF link whose origin is the hub and whose +z axis is the thrust axis.
+    pub link: String,
+    /// Spin direction about the thrust axis: +1 counter-clockwise seen from above the disc
+    /// (rotation vector along +axis), −1 clockwise.
+    pub spin: i8,
+    /// Propeller constants.
+    pub propeller: Propeller,
+    /// Motor constants.
+    pub motor: MotorParams,
+    /// ESC speed loop.
+    pub esc: EscParams,
+    /// Default ground-effect model (a world file may override it per rotor).
+    pub ground_effect: GroundEffect,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Sidecar {
+    vehicle: VehicleKind,
+    #[serde(rename = "rotor")]
+    rotors: Vec<RotorSpec>,
+}
+
+/// A loaded and validated vehicle model.
+#[derive(Debug, Clone)]
+pub struct Model {
+    /// The URDF file.
+    pub urdf_path: PathBuf,
+    /// The sidecar file.
+    pub sidecar_path: PathBuf,
+    /// The parsed URDF.
+    pub robot: urdf_rs::Robot,
+    /// The vehicle kind and its nominal values.
+    pub kind: VehicleKind,
+    /// Rotors, numbered from 1 in sidecar order.
+    pub rotors: Vec<RotorSpec>,
+}
+
+impl Model {
+    /// Loads `urdf_path` and its sidecar (same path, `.toml` extension).
+    pub fn load(urdf_path: &Path) -> Result<Self> {
+        let urdf_src = toml_util::read_text(urdf_path)?;
+        let robot = parse_urdf(urdf_path, &urdf_src)?;
+        let sidecar_path = urdf_path.with_extension("toml");
+        let side_src = toml_util::read_text(&sidecar_path)?;
+        let sidecar: Sidecar = toml_util::from_str(&sidecar_path, &side_src)?;
+        let model = Model {
+            urdf_path: urdf_path.to_path_buf(),
+            sidecar_path,
+            robot,
+            kind: sidecar.vehicle,
+            rotors: sidecar.rotors,
+        };
+        model.validate(&urdf_src, &side_src)?;
+        Ok(model)
+    }
+
+    fn validate(&self, urdf_src: &str, side_src: &str) -> Result<()> {
+        let urdf_err = |field: String, message: String| {
+            let line = field
+                .split('`')
+                .nth(1)
+                .and_then(|name| find_line(urdf_src, &format!("name=\"{name}\"")));
+            Error::Invalid {
+                path: self.urdf_path.clone(),
+                line,
+                field,
+                message,
+            }
+        };
+        for link in &self.robot.links {
+            let i = &link.inertial;
+            let m = i.mass.value;
+            let has_mass = m != 0.0 || i.inertia.ixx != 0.0;
+            if has_mass && !(m.is_finite() && m > 0.0) {
+                return Err(urdf_err(
+                    format!("link `{}` inertial.mass", link.name),
+                    format!("must be finite and > 0, got {m}"),
+                ));
+            }
+            let t = &i.inertia;
+            let d = [t.ixx, t.iyy, t.izz];
+            if has_mass {
+                if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                    return Err(urdf_err(
+                        format!("link `{}` inertial.inertia", link.name),
+                        format!("diagonal must be finite and > 0, got {d:?}"),
+                    ));
+                }
+                if d[0] + d[1] < d[2] || d[1] + d[2] < d[0] || d[0] + d[2] < d[1] {
+                    return Err(urdf_err(
+                        format!("link `{}` inertial.inertia", link.name),
+                        format!("violates the triangle inequality, {d:?}"),
+                    ));
+                }
+            }
+        }
+        let side_err = |field: String, message: String| Error::Invalid {
+            path: self.sidecar_path.clone(),
+            line: toml_util::locate(side_src, &field),
+            field,
+            message,
+        };
+        let link_names: Vec<String> = self.robot.links.iter().map(|l| l.name.clone()).collect();
+        let joint_names: Vec<String> = self.robot.joints.iter().map(|j| j.name.clone()).collect();
+        let unknown = |kind: &'static str, name: &str, known: &[String]| Error::UnknownName {
+            path: self.sidecar_path.clone(),
+            kind,
+            name: name.to_string(),
+            known: known.to_vec(),
+        };
+        match &self.kind {
+            VehicleKind::Bench {
+                beam_link,
+                lift_joint,
+                pitch_joint,
+                nominal_mass_kg,
+                nominal_pitch_inertia_kg_m2,
+            } => {
+                if !link_names.contains(beam_link) {
+                    return Err(unknown("link", beam_link, &link_names));
+                }
+                for j in [lift_joint, pitch_joint] {
+                    if !joint_names.contains(j) {
+                        return Err(unknown("joint", j, &joint_names));
+                    }
+                }
+                positive(*nominal_mass_kg)
+                    .map_err(|m| side_err("vehicle.nominal_mass_kg".into(), m))?;
+                positive(*nominal_pitch_inertia_kg_m2)
+                    .map_err(|m| side_err("vehicle.nominal_pitch_inertia_kg_m2".into(), m))?;
+            }
+        }
+        if self.rotors.is_empty() {
+            return Err(side_err(
+                "rotor".into(),
+                "at least one rotor is needed".into(),
+            ));
+        }
+        for (i, r) in self.rotors.iter().enumerate() {
+            if !link_names.contains(&r.link) {
+                return Err(unknown("link", &r.link, &link_names));
+            }
+            let f = |name: &str| format!("rotor[{i}].{name}");
+            if r.spin != 1 && r.spin != -1 {
+                return Err(side_err(
+                    f("spin"),
+                    format!("must be +1 or -1, got {}", r.spin),
+                ));
+            }
+            let checks = [
+                ("propeller.radius_m", r.propeller.radius_m),
+                ("propeller.c_f", r.propeller.c_f),
+                ("propeller.c_q", r.propeller.c_q),
+                ("motor.k_tau_nm_a", r.motor.k_tau_nm_a),
+                ("motor.inertia_kg_m2", r.motor.inertia_kg_m2),
+                ("motor.omega_max_rad_s", r.motor.omega_max_rad_s),
+                ("esc.speed_bandwidth_rad_s", r.esc.speed_bandwidth_rad_s),
+                ("esc.current_limit_a", r.esc.current_limit_a),
+                ("esc.current_tau_s", r.esc.current_tau_s),
+            ];
+            for (name, v) in checks {
+                positive(v).map_err(|m| side_err(f(name), m))?;
+            }
+            for (name, v) in [
+                ("motor.viscous_nm_s_rad", r.motor.viscous_nm_s_rad),
+                ("motor.coulomb_nm", r.motor.coulomb_nm),
+                ("motor.resistance_ohm", r.motor.resistance_ohm),
+            ] {
+                non_negative(v).map_err(|m| side_err(f(name), m))?;
+            }
+            r.ground_effect
+                .validate()
+                .map_err(|(k, m)| side_err(f(&format!("ground_effect.{k}")), m))?;
+        }
+        Ok(())
+    }
+
+    /// Total mass of the links that are not the fixed root, kg.
+    pub fn moving_mass_kg(&self) -> f64 {
+        let children: Vec<&str> = self
+            .robot
+            .joints
+            .iter()
+            .map(|j| j.child.link.as_str())
+            .collect();
+        self.robot
+            .links
+            .iter()
+            .filter(|l| children.contains(&l.name.as_str()))
+            .map(|l| l.inertial.mass.value)
+            .sum()
+    }
+
+    /// The URDF joint named `name`.
+    pub fn joint(&self, name: &str) -> Option<&urdf_rs::Joint> {
+        self.robot.joints.iter().find(|j| j.name == name)
+    }
+}
+
+/// Positive and finite, or why not.
+pub fn positive(v: f64) -> std::result::Result<(), String> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must be finite and > 0, got {v}"))
+    }
+}
+
+/// Non-negative and finite, or why not.
+pub fn non_negative(v: f64) -> std::result::Result<(), String> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(format!("must be finite and ≥ 0, got {v}"))
+    }
+}
+
+fn find_line(src: &str, needle: &str) -> Option<usize> {
+    src.find(needle).map(|o| toml_util::line_col(src, o).0)
+}
+
+/// Parses URDF text, reporting malformed XML with its line (from xml-rs' position) and schema
+/// errors (missing elements or attributes) with urdf-rs' message.
+pub fn parse_urdf(path: &Path, src: &str) -> Result<urdf_rs::Robot> {
+    // Well-formedness first: xml-rs knows where the fault is.
+    use xml::common::Position;
+    let reader = xml::reader::EventReader::from_str(src);
+    for event in reader {
+        if let Err(e) = event {
+            let pos = e.position();
+            return Err(Error::Urdf {
+                path: path.to_path_buf(),
+                line: pos.row as usize + 1,
+                message: e.msg().to_string(),
+            });
+        }
+    }
+    urdf_rs::read_from_string(src).map_err(|e| {
+        let message = e.to_string();
+        // Point at the first element the message names, if any.
+        let line = [
+            "link", "joint", "inertial", "origin", "axis", "limit", "geometry",
+        ]
+        .iter()
+        .find(|tag| message.contains(*tag))
+        .and_then(|tag| find_line(src, &format!("<{tag}")))
+        .unwrap_or(1);
+        Error::Urdf {
+            path: path.to_path_buf(),
+            line,
+            message,
+        }
+    })
+}

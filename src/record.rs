@@ -1,0 +1,235 @@
+//! The Rerun recording (`--record FILE.rrd`, cargo feature `rerun`, pinned to rerun 0.36.3; the
+//! rerun viewer / rerun-sdk 0.36.3 and newer read it).
+//!
+//! Layout (Z-up world, SI units, timeline `sim_time` in seconds):
+//! - `world/ground`, `world/pads/<name>` — static boxes;
+//! - `world/vehicle/<link>` — one transform per body per logged step, its visuals static below;
+//! - `world/thrust/rotor<i>` — the thrust arrow at each hub (1 m per 50 N);
+//! - time series, one plot each with named lines: `signals/z_m` (z, z_ref),
+//!   `signals/pitch_rad` (pitch, pitch_ref), and per quantity one line per rotor:
+//!   `signals/current_a` (true and measured), `signals/thrust_n`, `signals/ge_factor`,
+//!   `signals/rotor_height_m`, `signals/omega_rad_s`.
+//!
+//! rerun uses its own glam; everything crosses here as plain `f32` arrays.
+
+use crate::error::{Error, Result};
+use crate::sim::{Simulation, Visual};
+use std::path::{Path, PathBuf};
+
+/// Scale of the thrust arrows, m per N.
+pub const ARROW_M_PER_N: f32 = 1.0 / 50.0;
+
+/// Writes a simulation to an `.rrd` file.
+pub struct Recorder {
+    rec: rerun::RecordingStream,
+    path: PathBuf,
+    body_paths: Vec<String>,
+    arrow_paths: Vec<String>,
+    scratch: Vec<f64>,
+}
+
+fn rec_err(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::Recording {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+fn f3(a: [f64; 3]) -> [f32; 3] {
+    [a[0] as f32, a[1] as f32, a[2] as f32]
+}
+
+impl Recorder {
+    /// Opens `path` and logs the static scene of `sim`.
+    pub fn create(path: &Path, sim: &Simulation) -> Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        }
+        let rec = rerun::RecordingStreamBuilder::new("dronecoil")
+            .save(path)
+            .map_err(|e| rec_err(path, e))?;
+        let e = |r: std::result::Result<(), rerun::RecordingStreamError>| {
+            r.map_err(|e| rec_err(path, e))
+        };
+        e(rec.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP()))?;
+        for b in sim.statics() {
+            let entity = if b.name == "ground" {
+                "world/ground".to_string()
+            } else {
+                format!("world/pads/{}", b.name)
+            };
+            let color = if b.name == "ground" {
+                rerun::Color::from_rgb(90, 90, 90)
+            } else {
+                rerun::Color::from_rgb(200, 140, 40)
+            };
+            e(rec.log_static(
+                entity,
+                &rerun::Boxes3D::from_centers_and_half_sizes(
+                    [f3(b.center_m)],
+                    [f3(b.half_extents_m)],
+                )
+                .with_rotation_axis_angles([rerun::RotationAxisAngle::new(
+                    [0.0, 0.0, 1.0],
+                    rerun::Angle::from_radians(b.yaw_rad as f32),
+                )])
+                .with_colors([color])
+                .with_fill_mode(rerun::FillMode::Solid),
+            ))?;
+        }
+        let mut body_paths = Vec::new();
+        for b in sim.bodies() {
+            let entity = format!("world/vehicle/{}", b.name);
+            for (k, v) in b.visuals.iter().enumerate() {
+                let vis = format!("{entity}/visual{k}");
+                match v {
+                    Visual::Box {
+                        offset_m,
+                        half_extents_m,
+                    } => e(rec.log_static(
+                        vis,
+                        &rerun::Boxes3D::from_centers_and_half_sizes(
+                            [f3(*offset_m)],
+                            [f3(*half_extents_m)],
+                        )
+                        .with_colors([rerun::Color::from_rgb(60, 120, 200)])
+                        .with_fill_mode(rerun::FillMode::Solid),
+                    ))?,
+                    Visual::Cylinder {
+                        offset_m,
+                        radius_m,
+                        length_m,
+                    } => e(rec.log_static(
+                        vis,
+                        &rerun::Cylinders3D::from_lengths_and_radii(
+                            [*length_m as f32],
+                            [*radius_m as f32],
+                        )
+                        .with_centers([f3(*offset_m)])
+                        .with_colors([rerun::Color::from_unmultiplied_rgba(220, 220, 220, 120)]),
+                    ))?,
+                }
+            }
+            body_paths.push(entity);
+        }
+        let n = sim.sample().rotors.len();
+        let arrow_paths = (1..=n).map(|i| format!("world/thrust/rotor{i}")).collect();
+        let per_rotor = |suffix: &str| -> Vec<String> {
+            (1..=n).map(|i| format!("rotor{i}{suffix}")).collect()
+        };
+        let mut currents = per_rotor("");
+        currents.extend(per_rotor(" measured"));
+        let series: [(&str, Vec<String>); 7] = [
+            ("signals/z_m", vec!["z".into(), "z_ref".into()]),
+            (
+                "signals/pitch_rad",
+                vec!["pitch".into(), "pitch_ref".into()],
+            ),
+            ("signals/current_a", currents),
+            ("signals/thrust_n", per_rotor("")),
+            ("signals/ge_factor", per_rotor("")),
+            ("signals/rotor_height_m", per_rotor("")),
+            ("signals/omega_rad_s", per_rotor("")),
+        ];
+        for (entity, names) in series {
+            e(rec.log_static(entity, &rerun::SeriesLines::new().with_names(names)))?;
+        }
+        Ok(Self {
+            rec,
+            path: path.to_path_buf(),
+            body_paths,
+            arrow_paths,
+            scratch: Vec::with_capacity(2 * n),
+        })
+    }
+
+    /// Logs the current state of `sim` at its time.
+    pub fn log(&mut self, sim: &Simulation) -> Result<()> {
+        let s = sim.sample();
+        let rec = &self.rec;
+        rec.set_duration_secs("sim_time", s.t_s);
+        let path = &self.path;
+        let e = |r: std::result::Result<(), rerun::RecordingStreamError>| {
+            r.map_err(|e| rec_err(path, e))
+        };
+        for (b, entity) in sim.bodies().iter().zip(&self.body_paths) {
+            let (t, q) = sim.body_pose(b.handle);
+            e(rec.log(
+                entity.as_str(),
+                &rerun::Transform3D::from_translation_rotation(
+                    f3(t),
+                    rerun::Quaternion::from_xyzw([
+                        q[0] as f32,
+                        q[1] as f32,
+                        q[2] as f32,
+                        q[3] as f32,
+                    ]),
+                ),
+            ))?;
+        }
+        e(rec.log("signals/z_m", &rerun::Scalars::new([s.z_m, s.z_ref_m])))?;
+        e(rec.log(
+            "signals/pitch_rad",
+            &rerun::Scalars::new([s.pitch_rad, s.pitch_ref_rad]),
+        ))?;
+        for (r, arrow) in s.rotors.iter().zip(&self.arrow_paths) {
+            let v = r
+                .axis_world
+                .map(|a| (a * r.thrust_n) as f32 * ARROW_M_PER_N);
+            e(rec.log(
+                arrow.as_str(),
+                &rerun::Arrows3D::from_vectors([v])
+                    .with_origins([f3(r.hub_world_m)])
+                    .with_colors([rerun::Color::from_rgb(230, 60, 60)]),
+            ))?;
+        }
+        let buf = &mut self.scratch;
+        let mut per_rotor = |entity: &str, f: &dyn Fn(&crate::sim::RotorSample) -> f64| {
+            buf.clear();
+            buf.extend(s.rotors.iter().map(f));
+            rec.log(entity, &rerun::Scalars::new(buf.iter().copied()))
+        };
+        e(per_rotor("signals/thrust_n", &|r| r.thrust_n))?;
+        e(per_rotor("signals/ge_factor", &|r| r.ge_factor))?;
+        e(per_rotor("signals/rotor_height_m", &|r| r.height_m))?;
+        e(per_rotor("signals/omega_rad_s", &|r| r.omega_rad_s))?;
+        buf.clear();
+        buf.extend(s.rotors.iter().map(|r| r.current_a));
+        buf.extend(s.rotors.iter().map(|r| r.current_meas_a));
+        e(rec.log(
+            "signals/current_a",
+            &rerun::Scalars::new(buf.iter().copied()),
+        ))?;
+        Ok(())
+    }
+
+    /// Flushes everything to disk.
+    pub fn finish(self) -> Result<()> {
+        self.rec
+            .flush_blocking()
+            .map_err(|e| rec_err(&self.path, e))?;
+        Ok(())
+    }
+}
+
+/// Decodes an `.rrd` file with rerun's own decoder and returns, per entity path, the number of
+/// rows logged on the `sim_time` timeline (static rows are not counted).
+pub fn entity_row_counts(path: &Path) -> Result<std::collections::BTreeMap<String, usize>> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let reader = std::io::BufReader::new(file);
+    let mut counts = std::collections::BTreeMap::new();
+    let decoder = DecoderApp::decode_eager(reader).map_err(|e| rec_err(path, e))?;
+    for msg in decoder {
+        let msg = msg.map_err(|e| rec_err(path, e))?;
+        if let rerun::log::LogMsg::ArrowMsg(_, arrow) = msg {
+            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
+            if chunk.is_static() {
+                counts.entry(chunk.entity_path().to_string()).or_insert(0);
+                continue;
+            }
+            *counts.entry(chunk.entity_path().to_string()).or_insert(0) += chunk.num_rows();
+        }
+    }
+    Ok(counts)
+}

@@ -1,0 +1,656 @@
+//! The simulation: rapier sets built from a [`Model`] and a [`World`], and one `step()` in the
+//! order of DESIGN.md — sense (poses, one ray per rotor along its thrust axis, current sensors),
+//! control (at the control rate, held in between), actuate (motors over dt), aerodynamics
+//! (ground-effect thrust and reaction torque on the bodies), physics (one rapier step) — followed
+//! by a divergence check. Nothing in `step()` allocates.
+//!
+//! The bench is inserted with **multibody joints** (reduced coordinates); the URDF's joint
+//! damping is applied to the multibody's DOFs (rapier3d-urdf ignores `<dynamics>`, and rapier
+//! gives revolute DOFs a default damping of 0.1 that would otherwise stay). Rotor heights come
+//! from rays cast against the world's colliders only (the vehicle's own colliders sit in another
+//! collision group), so a pad under one rotor changes that rotor alone.
+
+use crate::aero::{GroundEffect, Propeller};
+use crate::control::{BenchController, BenchFeedback};
+use crate::error::{Error, Result};
+use crate::model::{Model, VehicleKind};
+use crate::motor::{CurrentSensor, Motor};
+use crate::world::{World, schedule_value};
+use rand::SeedableRng;
+use rand::rngs::SmallRng;
+use rapier3d::prelude::*;
+use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+
+/// Collision group of the world's static geometry (ground, pads): what rotor rays see.
+const WORLD_GROUP: Group = Group::GROUP_1;
+/// Collision group of vehicle colliders: invisible to rotor rays.
+const VEHICLE_GROUP: Group = Group::GROUP_2;
+
+/// One rotor's signals at a sample time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RotorSample {
+    /// Distance from the hub to the surface along the thrust axis (the cut-off when no hit), m.
+    pub height_m: f64,
+    /// Whether the ray found a surface within the cut-off.
+    pub surface_hit: bool,
+    /// Rotor speed, rad/s.
+    pub omega_rad_s: f64,
+    /// Speed reference from the controller, rad/s.
+    pub omega_ref_rad_s: f64,
+    /// Thrust reference from the controller, N.
+    pub thrust_ref_n: f64,
+    /// Thrust acting on the body, N.
+    pub thrust_n: f64,
+    /// Ground-effect factor `C_IGE`.
+    pub ge_factor: f64,
+    /// True motor current, A.
+    pub current_a: f64,
+    /// Measured motor current, A.
+    pub current_meas_a: f64,
+    /// Hub position in the world, m.
+    pub hub_world_m: [f64; 3],
+    /// Thrust axis in the world (unit).
+    pub axis_world: [f64; 3],
+}
+
+/// The state of the simulation at one time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Sample {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// Height of the rotor-hub midpoint above the surface below it, m.
+    pub z_m: f64,
+    /// Vertical velocity of the beam pivot, m/s.
+    pub vz_m_s: f64,
+    /// Altitude reference, m.
+    pub z_ref_m: f64,
+    /// Beam pitch about world +y, rad.
+    pub pitch_rad: f64,
+    /// Pitch rate, rad/s.
+    pub pitch_rate_rad_s: f64,
+    /// Pitch reference, rad.
+    pub pitch_ref_rad: f64,
+    /// Per rotor, numbered from 1 in the model's order.
+    pub rotors: Vec<RotorSample>,
+}
+
+struct Rotor {
+    name: String,
+    body: RigidBodyHandle,
+    spin: f64,
+    propeller: Propeller,
+    ground_effect: GroundEffect,
+    motor: Motor,
+}
+
+/// A static box of the world (ground or pad), kept for the recording.
+#[derive(Debug, Clone)]
+pub struct StaticBox {
+    /// Name.
+    pub name: String,
+    /// Centre, m.
+    pub center_m: [f64; 3],
+    /// Half-extents, m.
+    pub half_extents_m: [f64; 3],
+    /// Rotation about z, rad.
+    pub yaw_rad: f64,
+}
+
+/// A body of the vehicle, for the recording.
+#[derive(Debug, Clone)]
+pub struct BodyInfo {
+    /// URDF link name.
+    pub name: String,
+    /// rapier handle.
+    pub handle: RigidBodyHandle,
+    /// Visual boxes and cylinders of the link, in the link frame.
+    pub visuals: Vec<Visual>,
+}
+
+/// A visual primitive of a link, in the link frame.
+#[derive(Debug, Clone)]
+pub enum Visual {
+    /// Box with half-extents.
+    Box {
+        /// Offset from the link origin, m.
+        offset_m: [f64; 3],
+        /// Half-extents, m.
+        half_extents_m: [f64; 3],
+    },
+    /// Cylinder along the link's z axis.
+    Cylinder {
+        /// Offset from the link origin, m.
+        offset_m: [f64; 3],
+        /// Radius, m.
+        radius_m: f64,
+        /// Length, m.
+        length_m: f64,
+    },
+}
+
+/// A running simulation of one vehicle in one world.
+pub struct Simulation {
+    physics: PhysicsWorld,
+    rotors: Vec<Rotor>,
+    beam: RigidBodyHandle,
+    controller: BenchController,
+    arm_m: f64,
+    bodies: Vec<BodyInfo>,
+    statics: Vec<StaticBox>,
+    sensor: CurrentSensor,
+    rng: SmallRng,
+    dt_s: f64,
+    step_index: u64,
+    control_every: u64,
+    cutoff_m: f64,
+    z_segments: Vec<crate::world::Segment>,
+    pitch_segments: Vec<crate::world::Segment>,
+    z0: f64,
+    pitch0: f64,
+    prescribed_thrust_n: Option<Vec<f64>>,
+    sample: Sample,
+}
+
+fn v3(a: Vector) -> [f64; 3] {
+    [a.x as f64, a.y as f64, a.z as f64]
+}
+
+impl Simulation {
+    /// Builds the rapier world for `model` in `world`.
+    pub fn new(world: &World, model: &Model) -> Result<Self> {
+        let spec = &world.spec;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -spec.gravity_m_s2 as Real);
+        physics.integration_parameters.dt = spec.dt_s as Real;
+        physics.integration_parameters.num_solver_iterations = 1;
+        physics.integration_parameters.max_ccd_substeps = 0;
+
+        // Static geometry, in the group rotor rays see.
+        let world_groups =
+            InteractionGroups::new(WORLD_GROUP, Group::ALL, InteractionTestMode::And);
+        let mut statics = Vec::new();
+        if spec.ground.enabled {
+            let h = spec.ground.half_extent_m;
+            let t = 0.05;
+            let center = [0.0, 0.0, spec.ground.height_m - t];
+            physics.colliders.insert(
+                ColliderBuilder::cuboid(h as Real, h as Real, t as Real)
+                    .translation(Vector::new(0.0, 0.0, center[2] as Real))
+                    .collision_groups(world_groups),
+            );
+            statics.push(StaticBox {
+                name: "ground".into(),
+                center_m: center,
+                half_extents_m: [h, h, t],
+                yaw_rad: 0.0,
+            });
+        }
+        for p in &spec.pads {
+            let he = [p.size_m[0] / 2.0, p.size_m[1] / 2.0, p.size_m[2] / 2.0];
+            let pose = Pose::new(
+                Vector::new(
+                    p.center_m[0] as Real,
+                    p.center_m[1] as Real,
+                    p.center_m[2] as Real,
+                ),
+                Vector::new(0.0, 0.0, p.yaw_rad as Real),
+            );
+            physics.colliders.insert(
+                ColliderBuilder::cuboid(he[0] as Real, he[1] as Real, he[2] as Real)
+                    .position(pose)
+                    .collision_groups(world_groups),
+            );
+            statics.push(StaticBox {
+                name: p.name.clone(),
+                center_m: p.center_m,
+                half_extents_m: he,
+                yaw_rad: p.yaw_rad,
+            });
+        }
+
+        // The vehicle, as multibody joints.
+        let options = UrdfLoaderOptions {
+            make_roots_fixed: true,
+            collider_blueprint: ColliderBuilder::default().density(0.0).collision_groups(
+                InteractionGroups::new(VEHICLE_GROUP, WORLD_GROUP, InteractionTestMode::And),
+            ),
+            ..Default::default()
+        };
+        let mesh_dir = model
+            .urdf_path
+            .parent()
+            .unwrap_or_else(|| std::path::Path::new("."));
+        let urdf = UrdfRobot::from_robot(&model.robot, options, mesh_dir);
+        let link_names: Vec<String> = urdf
+            .links
+            .iter()
+            .map(|l| model.robot.links[l.urdf_link_index].name.clone())
+            .collect();
+        let joint_names: Vec<String> = urdf
+            .joints
+            .iter()
+            .map(|j| model.robot.joints[j.urdf_joint_index].name.clone())
+            .collect();
+        let handles = urdf.insert_using_multibody_joints(
+            &mut physics.bodies,
+            &mut physics.colliders,
+            &mut physics.multibody_joints,
+            UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+        );
+        let body_of = |name: &str| -> Result<RigidBodyHandle> {
+            link_names
+                .iter()
+                .position(|n| n == name)
+                .map(|i| handles.links[i].body)
+                .ok_or_else(|| Error::UnknownName {
+                    path: model.urdf_path.clone(),
+                    kind: "link with a body (give it an <inertial> or <visual>)",
+                    name: name.to_string(),
+                    known: link_names.clone(),
+                })
+        };
+        let bodies: Vec<BodyInfo> = link_names
+            .iter()
+            .enumerate()
+            .map(|(i, name)| BodyInfo {
+                name: name.clone(),
+                handle: handles.links[i].body,
+                visuals: visuals_of(model, name),
+            })
+            .collect();
+
+        // Joint damping from <dynamics>, and the start coordinates.
+        let VehicleKind::Bench {
+            beam_link,
+            lift_joint,
+            pitch_joint,
+            nominal_mass_kg,
+            nominal_pitch_inertia_kg_m2,
+        } = &model.kind;
+        let mut start_disp: Option<(MultibodyJointHandle, Vec<Real>)> = None;
+        for (k, jh) in handles.joints.iter().enumerate() {
+            let Some(handle) = jh.joint else { continue };
+            let name = &joint_names[k];
+            let Some(ujoint) = model.joint(name) else {
+                continue;
+            };
+            let damping = ujoint.dynamics.as_ref().map_or(0.0, |d| d.damping);
+            let Some((mb, link_id)) = physics.multibody_joints.get_mut(handle) else {
+                continue;
+            };
+            let Some(link) = mb.link(link_id) else {
+                continue;
+            };
+            let aid = link.assembly_id();
+            let ndofs = link.joint().ndofs();
+            for d in 0..ndofs {
+                mb.damping_mut()[aid + d] = damping as Real;
+            }
+            let start = if name == lift_joint {
+                Some(world.spec.start.z_m)
+            } else if name == pitch_joint {
+                Some(world.spec.start.pitch_rad)
+            } else {
+                None
+            };
+            if let (Some(v), true) = (start, ndofs == 1) {
+                let entry = start_disp.get_or_insert_with(|| (handle, vec![0.0; mb.ndofs()]));
+                entry.1[aid] = v as Real;
+            }
+        }
+        if let Some((handle, disp)) = start_disp
+            && let Some((mb, _)) = physics.multibody_joints.get_mut(handle)
+        {
+            mb.apply_displacements(&disp);
+            mb.forward_kinematics(&physics.bodies, false);
+            mb.update_rigid_bodies(&mut physics.bodies, true);
+        }
+
+        let beam = body_of(beam_link)?;
+        let mut rotors = Vec::with_capacity(model.rotors.len());
+        for spec_r in &model.rotors {
+            let ground_effect = world
+                .spec
+                .aero
+                .ground_effect
+                .get(&spec_r.link)
+                .copied()
+                .unwrap_or(spec_r.ground_effect);
+            rotors.push(Rotor {
+                name: spec_r.link.clone(),
+                body: body_of(&spec_r.link)?,
+                spin: spec_r.spin as f64,
+                propeller: spec_r.propeller,
+                ground_effect,
+                motor: Motor::new(spec_r.motor, spec_r.esc, spec_r.propeller.c_q),
+            });
+        }
+        for name in world.spec.aero.ground_effect.keys() {
+            if !model.rotors.iter().any(|r| &r.link == name) {
+                return Err(Error::UnknownName {
+                    path: world.path.clone(),
+                    kind: "rotor (in aero.ground_effect)",
+                    name: name.clone(),
+                    known: model.rotors.iter().map(|r| r.link.clone()).collect(),
+                });
+            }
+        }
+        // Half the rotor spacing, from the URDF (the distance of the rotor hubs from the pivot).
+        let beam_pose = *physics.bodies[beam].position();
+        let arm_m = rotors
+            .iter()
+            .map(|r| {
+                let hub = physics.bodies[r.body].translation();
+                (beam_pose.inverse_transform_point(hub)).x.abs() as f64
+            })
+            .sum::<f64>()
+            / rotors.len() as f64;
+
+        let controller = BenchController::new(
+            &world.spec.control.bench(),
+            *nominal_mass_kg,
+            *nominal_pitch_inertia_kg_m2,
+            arm_m,
+            world.spec.gravity_m_s2,
+        );
+        let control_every = world.spec.control.rate_hz.map_or(1, |hz| {
+            ((1.0 / (hz * world.spec.dt_s)).round() as u64).max(1)
+        });
+
+        // A first step with dt = 0 registers every body and fills the broad phase for rays.
+        physics.integration_parameters.dt = 0.0;
+        physics.step();
+        physics.integration_parameters.dt = world.spec.dt_s as Real;
+
+        let n = rotors.len();
+        let mut sim = Self {
+            physics,
+            rotors,
+            beam,
+            controller,
+            arm_m,
+            bodies,
+            statics,
+            sensor: world.spec.sensor,
+            rng: SmallRng::seed_from_u64(world.spec.seed),
+            dt_s: world.spec.dt_s,
+            step_index: 0,
+            control_every,
+            cutoff_m: world.spec.aero.cutoff_height_m,
+            z_segments: world.spec.reference.z.clone(),
+            pitch_segments: world.spec.reference.pitch.clone(),
+            z0: world.spec.start.z_m,
+            pitch0: world.spec.start.pitch_rad,
+            prescribed_thrust_n: None,
+            sample: Sample {
+                rotors: vec![RotorSample::default(); n],
+                ..Default::default()
+            },
+        };
+        sim.spin_up();
+        sim.sense();
+        Ok(sim)
+    }
+
+    /// Starts every motor at the speed that holds its share of the weight in free air, so that a
+    /// run begins in hover rather than from rest.
+    fn spin_up(&mut self) {
+        let weight = self.controller_weight_n();
+        let share = weight / self.rotors.len() as f64;
+        for r in &mut self.rotors {
+            let w = r.propeller.omega_for_thrust(share);
+            r.motor.set_steady(w);
+        }
+    }
+
+    fn controller_weight_n(&self) -> f64 {
+        let m: f64 = self
+            .physics
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b.mass() as f64)
+            .sum();
+        m * (-self.physics.gravity.z as f64)
+    }
+
+    /// Prescribes constant rotor thrusts (N, in rotor order), bypassing controllers and motors;
+    /// `None` returns to closed loop. For open-loop checks of the dynamics.
+    pub fn prescribe_thrusts(&mut self, thrusts_n: Option<Vec<f64>>) {
+        self.prescribed_thrust_n = thrusts_n;
+    }
+
+    /// The latest sample (the state at [`Self::time_s`]).
+    pub fn sample(&self) -> &Sample {
+        &self.sample
+    }
+
+    /// Simulation time, s.
+    pub fn time_s(&self) -> f64 {
+        self.step_index as f64 * self.dt_s
+    }
+
+    /// Physics step, s.
+    pub fn dt_s(&self) -> f64 {
+        self.dt_s
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step_index
+    }
+
+    /// Rotor link names in rotor order.
+    pub fn rotor_names(&self) -> impl Iterator<Item = &str> {
+        self.rotors.iter().map(|r| r.name.as_str())
+    }
+
+    /// Half the rotor spacing measured on the model, m.
+    pub fn arm_m(&self) -> f64 {
+        self.arm_m
+    }
+
+    /// The vehicle's bodies with their visuals.
+    pub fn bodies(&self) -> &[BodyInfo] {
+        &self.bodies
+    }
+
+    /// The world's static boxes.
+    pub fn statics(&self) -> &[StaticBox] {
+        &self.statics
+    }
+
+    /// Pose of a body: translation (m) and quaternion `[x, y, z, w]`.
+    pub fn body_pose(&self, handle: RigidBodyHandle) -> ([f64; 3], [f64; 4]) {
+        let p = self.physics.bodies[handle].position();
+        let q = p.rotation;
+        (
+            v3(p.translation),
+            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
+        )
+    }
+
+    fn cast_down(&self, origin: Vector, dir: Vector) -> Option<f64> {
+        let filter = QueryFilter::default().groups(InteractionGroups::new(
+            Group::ALL,
+            WORLD_GROUP,
+            InteractionTestMode::And,
+        ));
+        let qp = self.physics.broad_phase.as_query_pipeline(
+            self.physics.narrow_phase.query_dispatcher(),
+            &self.physics.bodies,
+            &self.physics.colliders,
+            filter,
+        );
+        qp.cast_ray(&Ray::new(origin, dir), self.cutoff_m as Real, true)
+            .map(|(_, toi)| toi as f64)
+    }
+
+    /// Sense: poses, rays and current sensors into the sample at the current time.
+    fn sense(&mut self) {
+        let t = self.time_s();
+        let beam = &self.physics.bodies[self.beam];
+        let x_axis = beam.rotation() * Vector::X;
+        let pitch = (-(x_axis.z as f64)).atan2(x_axis.x as f64);
+        let pitch_rate = beam.angvel().y as f64;
+        let vz = beam.linvel().z as f64;
+        let mut mid = Vector::ZERO;
+        for (i, r) in self.rotors.iter().enumerate() {
+            let body = &self.physics.bodies[r.body];
+            let hub = body.translation();
+            let axis = body.rotation() * Vector::Z;
+            mid += hub;
+            let hit = self.cast_down(hub, -axis);
+            let s = &mut self.sample.rotors[i];
+            s.surface_hit = hit.is_some();
+            s.height_m = hit.unwrap_or(self.cutoff_m);
+            s.hub_world_m = v3(hub);
+            s.axis_world = v3(axis);
+            s.current_a = r.motor.state.current_a;
+            s.omega_rad_s = r.motor.state.omega_rad_s;
+        }
+        mid /= self.rotors.len() as Real;
+        let z = self.cast_down(mid, -Vector::Z).unwrap_or(mid.z as f64);
+        for (i, r) in self.rotors.iter().enumerate() {
+            self.sample.rotors[i].current_meas_a =
+                self.sensor.measure(&r.motor.state, &mut self.rng);
+        }
+        let s = &mut self.sample;
+        s.t_s = t;
+        s.z_m = z;
+        s.vz_m_s = vz;
+        s.pitch_rad = pitch;
+        s.pitch_rate_rad_s = pitch_rate;
+        s.z_ref_m = schedule_value(&self.z_segments, self.z0, t);
+        s.pitch_ref_rad = schedule_value(&self.pitch_segments, self.pitch0, t);
+    }
+
+    /// Advances the simulation by one physics step. On divergence the state is left as it was
+    /// when detected and an [`Error::Diverged`] names the time, the body and the quantity.
+    pub fn step(&mut self) -> Result<()> {
+        let dt = self.dt_s;
+        // Control at the control rate, held in between.
+        if self.prescribed_thrust_n.is_none() && self.step_index.is_multiple_of(self.control_every)
+        {
+            let s = &self.sample;
+            let fb = BenchFeedback {
+                z_m: s.z_m,
+                vz_m_s: s.vz_m_s,
+                pitch_rad: s.pitch_rad,
+                pitch_rate_rad_s: s.pitch_rate_rad_s,
+            };
+            let ctl_dt = dt * self.control_every as f64;
+            let cmd = self
+                .controller
+                .update(&fb, s.z_ref_m, s.pitch_ref_rad, ctl_dt);
+            for (i, r) in self.rotors.iter().enumerate() {
+                let f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
+                let rs = &mut self.sample.rotors[i];
+                rs.thrust_ref_n = f;
+                rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
+            }
+        }
+        // Actuate and aerodynamics.
+        for (i, r) in self.rotors.iter_mut().enumerate() {
+            let rs = &mut self.sample.rotors[i];
+            let (thrust, factor) = if let Some(f) = &self.prescribed_thrust_n {
+                (f.get(i).copied().unwrap_or(0.0), 1.0)
+            } else {
+                r.motor.step(rs.omega_ref_rad_s, dt);
+                let w = r.motor.state.omega_rad_s;
+                if !w.is_finite() || w.abs() > r.motor.params.omega_max_rad_s {
+                    return Err(Error::Diverged {
+                        t_s: self.step_index as f64 * dt,
+                        body: format!("rotor `{}`", r.name),
+                        quantity: "omega_rad_s",
+                        value: w,
+                    });
+                }
+                let h = rs.surface_hit.then_some(rs.height_m);
+                let factor = r.ground_effect.factor(h, r.propeller.radius_m);
+                (factor * r.propeller.c_f * w * w.abs(), factor)
+            };
+            rs.thrust_n = thrust;
+            rs.ge_factor = factor;
+            rs.omega_rad_s = r.motor.state.omega_rad_s;
+            rs.current_a = r.motor.state.current_a;
+        }
+        for b in &self.bodies {
+            if let Some(body) = self.physics.bodies.get_mut(b.handle) {
+                body.reset_forces(false);
+                body.reset_torques(false);
+            }
+        }
+        for (i, r) in self.rotors.iter().enumerate() {
+            let rs = &self.sample.rotors[i];
+            let w = r.motor.state.omega_rad_s;
+            let body = &mut self.physics.bodies[r.body];
+            let axis = body.rotation() * Vector::Z;
+            let hub = body.translation();
+            body.add_force_at_point(axis * rs.thrust_n as Real, hub, true);
+            let reaction = -r.spin * r.propeller.c_q * w * w.abs();
+            if self.prescribed_thrust_n.is_none() {
+                body.add_torque(axis * reaction as Real, true);
+            }
+        }
+        self.physics.step();
+        self.step_index += 1;
+        self.check_finite()?;
+        self.sense();
+        Ok(())
+    }
+
+    fn check_finite(&self) -> Result<()> {
+        for b in &self.bodies {
+            let body = &self.physics.bodies[b.handle];
+            let p = body.translation();
+            let v = body.linvel();
+            let bad = |q: &'static str, x: f32| Error::Diverged {
+                t_s: self.time_s(),
+                body: format!("body `{}`", b.name),
+                quantity: q,
+                value: x as f64,
+            };
+            for x in [p.x, p.y, p.z] {
+                if !x.is_finite() || x.abs() > 1.0e4 {
+                    return Err(bad("position_m", x));
+                }
+            }
+            for x in [v.x, v.y, v.z] {
+                if !x.is_finite() || x.abs() > 1.0e3 {
+                    return Err(bad("velocity_m_s", x));
+                }
+            }
+            let q = body.rotation();
+            if !(q.x.is_finite() && q.y.is_finite() && q.z.is_finite() && q.w.is_finite()) {
+                return Err(bad("rotation", q.w));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
+    let Some(l) = model.robot.links.iter().find(|l| l.name == link) else {
+        return Vec::new();
+    };
+    l.visual
+        .iter()
+        .filter_map(|v| {
+            let o = v.origin.xyz;
+            let offset_m = [o[0], o[1], o[2]];
+            match &v.geometry {
+                urdf_rs::Geometry::Box { size } => Some(Visual::Box {
+                    offset_m,
+                    half_extents_m: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
+                }),
+                urdf_rs::Geometry::Cylinder { radius, length } => Some(Visual::Cylinder {
+                    offset_m,
+                    radius_m: *radius,
+                    length_m: *length,
+                }),
+                _ => None,
+            }
+        })
+        .collect()
+}

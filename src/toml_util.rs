@@ -1,0 +1,69 @@
+//! Reading TOML files with errors that carry file, line and column, and locating a dotted field
+//! in the source so that validation errors can name its line too.
+
+use crate::error::{Error, Result};
+use serde::de::DeserializeOwned;
+use std::path::Path;
+
+/// 1-based (line, column) of a byte offset in `src`.
+pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let offset = offset.min(src.len());
+    let before = &src[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rfind('\n').map_or(offset, |nl| offset - nl - 1) + 1;
+    (line, column)
+}
+
+/// Reads `path` as UTF-8 text.
+pub fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
+}
+
+/// Deserializes `src` (the contents of `path`) into `T`, mapping parse and schema errors to
+/// [`Error::Toml`] with the line and column of the fault.
+pub fn from_str<T: DeserializeOwned>(path: &Path, src: &str) -> Result<T> {
+    toml::from_str(src).map_err(|e| {
+        let (line, column) = e.span().map_or((0, 0), |s| line_col(src, s.start));
+        Error::Toml {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message: e.message().trim().to_string(),
+        }
+    })
+}
+
+/// Best-effort 1-based line of the key that a dotted path (`control.rate_hz`, `rotor[1].c_f`)
+/// ends with. Returns `None` when the key is not written in the file (a default was used).
+pub fn locate(src: &str, dotted: &str) -> Option<usize> {
+    use toml::de::{DeTable, DeValue};
+    let root = DeTable::parse(src).ok()?;
+    let mut table: &DeTable = root.get_ref();
+    let mut span = None;
+    let parts: Vec<&str> = dotted.split('.').collect();
+    for (n, part) in parts.iter().enumerate() {
+        let (key, index) = match part.split_once('[') {
+            Some((k, rest)) => (k, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (*part, None),
+        };
+        let Some((k, v)) = table.get_key_value(key) else {
+            break;
+        };
+        span = Some(k.span());
+        let mut value: &DeValue = v.get_ref();
+        if let (Some(i), DeValue::Array(items)) = (index, value) {
+            match items.get(i) {
+                Some(item) => {
+                    span = Some(item.span());
+                    value = item.get_ref();
+                }
+                None => break,
+            }
+        }
+        match value {
+            DeValue::Table(t) if n + 1 < parts.len() => table = t,
+            _ => break,
+        }
+    }
+    span.map(|s| line_col(src, s.start).0)
+}

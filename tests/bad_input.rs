@@ -1,0 +1,182 @@
+//! Bad input gives a clear error naming the file and line (or field), a non-zero exit, and
+//! never a panic; a diverging run stops, names time, body and quantity, and keeps its outputs.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+
+fn dronecoil(args: &[&str]) -> (bool, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_dronecoil"))
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (out.status.success(), stderr)
+}
+
+fn write_world(dir: &Path, name: &str, body: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p.to_string_lossy().to_string()
+}
+
+const GOOD: &str = "model = \"models/bench_2dof.urdf\"\nduration_s = 0.1\n[reference]\nz = [{ t_s = 0.0, value = 0.3 }]\n";
+
+#[test]
+fn malformed_world_names_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let w = write_world(
+        dir.path(),
+        "bad.toml",
+        "model = \"models/bench_2dof.urdf\"\nduration_s = 1.0\ndt_s = = 0.001\n",
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok);
+    assert!(err.contains("bad.toml:3:"), "{err}");
+}
+
+#[test]
+fn unknown_field_and_nonphysical_values_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let w = write_world(
+        dir.path(),
+        "typo.toml",
+        &format!("{GOOD}[control]\nrate_hzz = 100\n"),
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok);
+    assert!(
+        err.contains("typo.toml:6:") && err.contains("rate_hzz"),
+        "{err}"
+    );
+
+    let w = write_world(dir.path(), "dt.toml", &format!("dt_s = 0.02\n{GOOD}"));
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok);
+    assert!(err.contains("dt.toml:1") && err.contains("dt_s"), "{err}");
+
+    let w = write_world(dir.path(), "neg.toml", &format!("dt_s = -0.001\n{GOOD}"));
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("dt_s"), "{err}");
+
+    let w = write_world(
+        dir.path(),
+        "nan.toml",
+        &format!("gravity_m_s2 = nan\n{GOOD}"),
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("gravity_m_s2"), "{err}");
+
+    let w = write_world(
+        dir.path(),
+        "rotor.toml",
+        &format!("{GOOD}[aero.ground_effect.rotor9]\nmodel = \"none\"\n"),
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("rotor9"), "{err}");
+}
+
+#[test]
+fn malformed_urdf_names_file_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let urdf = dir.path().join("models/bench_2dof.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    // Break the closing tag of the carriage link's <inertial>.
+    let line = text
+        .lines()
+        .position(|l| l.contains("<mass value=\"2.0\"/>"))
+        .unwrap()
+        + 1;
+    let broken = text.replacen("<mass value=\"2.0\"/>", "<mass value=\"2.0\">", 1);
+    std::fs::write(&urdf, broken).unwrap();
+    let w = write_world(dir.path(), "w.toml", GOOD);
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok);
+    assert!(err.contains("bench_2dof.urdf:"), "{err}");
+    let reported: usize = err
+        .split("bench_2dof.urdf:")
+        .nth(1)
+        .and_then(|s| s.split(':').next())
+        .and_then(|s| s.parse().ok())
+        .unwrap();
+    assert!(
+        reported >= line && reported <= line + 3,
+        "line {reported}, fault near {line}: {err}"
+    );
+}
+
+#[test]
+fn nonphysical_urdf_and_sidecar_values_are_named() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let urdf = dir.path().join("models/bench_2dof.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    std::fs::write(
+        &urdf,
+        text.replacen("<mass value=\"3.0\"/>", "<mass value=\"-3.0\"/>", 1),
+    )
+    .unwrap();
+    let w = write_world(dir.path(), "w.toml", GOOD);
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("beam") && err.contains("mass"), "{err}");
+    std::fs::write(&urdf, text).unwrap();
+
+    let side = dir.path().join("models/bench_2dof.toml");
+    let text = std::fs::read_to_string(&side).unwrap();
+    std::fs::write(&side, text.replacen("radius_m = 0.34", "radius_m = 0.0", 1)).unwrap();
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("rotor[0].propeller.radius_m"), "{err}");
+    std::fs::write(
+        &side,
+        text.replacen("link = \"rotor2\"", "link = \"rotor7\"", 1),
+    )
+    .unwrap();
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok && err.contains("unknown link `rotor7`"), "{err}");
+}
+
+#[test]
+fn missing_file_is_named() {
+    let (ok, err) = dronecoil(&["check", "no/such/world.toml"]);
+    assert!(!ok && err.contains("no/such/world.toml"), "{err}");
+}
+
+#[test]
+fn diverging_run_stops_and_keeps_its_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    // A speed limit below hover speed: the first spin-up past it is a divergence.
+    let side = dir.path().join("models/bench_2dof.toml");
+    let text = std::fs::read_to_string(&side).unwrap();
+    std::fs::write(
+        &side,
+        text.replace("omega_max_rad_s = 1000.0", "omega_max_rad_s = 300.0"),
+    )
+    .unwrap();
+    let w = write_world(
+        dir.path(),
+        "w.toml",
+        "model = \"models/bench_2dof.urdf\"\nduration_s = 5.0\n[start]\nz_m = 0.3\n[reference]\nz = [{ t_s = 0.0, value = 0.3 }, { t_s = 0.5, value = 1.4, ramp_s = 0.2 }]\n",
+    );
+    let out = dir.path().join("out");
+    let (ok, err) = dronecoil(&["run", &w, "--out", out.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains("diverged at t =") && err.contains("rotor") && err.contains("omega_rad_s"),
+        "{err}"
+    );
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(
+        csv.lines().count() > 10,
+        "rows written before the divergence are kept"
+    );
+    let metrics: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(metrics["completed"], false);
+    assert!(metrics["error"].as_str().unwrap().contains("diverged"));
+}

@@ -1,0 +1,53 @@
+//! A recording made in a test holds the expected entities and one sample per logged step,
+//! checked by decoding it with rerun's own decoder.
+#![cfg(feature = "rerun")]
+
+mod common;
+
+use dronecoil::run::{RunOptions, run};
+
+#[test]
+fn recording_holds_scene_and_one_sample_per_logged_step() {
+    let (world, model) = common::load(
+        "bench_pad_offset.toml",
+        &[("duration_s", "1.0"), ("output.record_decimation", "20")],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("bench.rrd");
+    let opts = RunOptions {
+        record: Some(rrd.clone()),
+        ..Default::default()
+    };
+    let out = run(&world, &model, &opts).unwrap();
+    assert!(out.error.is_none());
+    let counts = dronecoil::record::entity_row_counts(&rrd).unwrap();
+    // 1000 steps, logged every 20 plus t = 0.
+    let logged = 1000 / 20 + 1;
+    for e in [
+        "/signals/z_m",
+        "/signals/pitch_rad",
+        "/signals/current_a",
+        "/signals/thrust_n",
+        "/signals/ge_factor",
+        "/signals/rotor_height_m",
+        "/signals/omega_rad_s",
+        "/world/vehicle/beam",
+        "/world/vehicle/rotor1",
+        "/world/thrust/rotor1",
+        "/world/thrust/rotor2",
+    ] {
+        assert_eq!(counts.get(e).copied(), Some(logged), "{e}: {counts:?}");
+    }
+    for e in [
+        "/world",
+        "/world/ground",
+        "/world/pads/raised_pad",
+        "/world/vehicle/beam/visual0",
+        "/world/vehicle/rotor1/visual0",
+    ] {
+        assert!(
+            counts.contains_key(e),
+            "static entity {e} missing: {counts:?}"
+        );
+    }
+}
