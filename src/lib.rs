@@ -20,6 +20,7 @@ pub mod aero;
 pub mod battery;
 pub mod control;
 pub mod error;
+pub mod lump;
 pub mod model;
 pub mod motor;
 pub mod output;

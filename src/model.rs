@@ -66,8 +66,12 @@ pub struct Model {
     pub urdf_path: PathBuf,
     /// The sidecar file.
     pub sidecar_path: PathBuf,
-    /// The parsed URDF.
+    /// The parsed URDF, as written.
     pub robot: urdf_rs::Robot,
+    /// The URDF with fixed joints lumped (one link per rigid group): what rapier simulates.
+    pub lumped: urdf_rs::Robot,
+    /// Every original link's body link and pose in it.
+    pub frames: crate::lump::Frames,
     /// The vehicle kind and its nominal values.
     pub kind: VehicleKind,
     /// Rotors, numbered from 1 in sidecar order.
@@ -82,10 +86,13 @@ impl Model {
         let sidecar_path = urdf_path.with_extension("toml");
         let side_src = toml_util::read_text(&sidecar_path)?;
         let sidecar: Sidecar = toml_util::from_str(&sidecar_path, &side_src)?;
+        let (lumped, frames) = crate::lump::lump_fixed_links(&robot);
         let model = Model {
             urdf_path: urdf_path.to_path_buf(),
             sidecar_path,
             robot,
+            lumped,
+            frames,
             kind: sidecar.vehicle,
             rotors: sidecar.rotors,
         };

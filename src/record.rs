@@ -39,6 +39,10 @@ fn f3(a: [f64; 3]) -> [f32; 3] {
     [a[0] as f32, a[1] as f32, a[2] as f32]
 }
 
+fn quat(q: [f64; 4]) -> rerun::Quaternion {
+    rerun::Quaternion::from_xyzw([q[0] as f32, q[1] as f32, q[2] as f32, q[3] as f32])
+}
+
 impl Recorder {
     /// Opens `path` and logs the static scene of `sim`.
     pub fn create(path: &Path, sim: &Simulation) -> Result<Self> {
@@ -85,6 +89,7 @@ impl Recorder {
                 match v {
                     Visual::Box {
                         offset_m,
+                        rotation_xyzw,
                         half_extents_m,
                     } => e(rec.log_static(
                         vis,
@@ -92,11 +97,13 @@ impl Recorder {
                             [f3(*offset_m)],
                             [f3(*half_extents_m)],
                         )
+                        .with_quaternions([quat(*rotation_xyzw)])
                         .with_colors([rerun::Color::from_rgb(60, 120, 200)])
                         .with_fill_mode(rerun::FillMode::Solid),
                     ))?,
                     Visual::Cylinder {
                         offset_m,
+                        rotation_xyzw,
                         radius_m,
                         length_m,
                     } => e(rec.log_static(
@@ -106,6 +113,7 @@ impl Recorder {
                             [*radius_m as f32],
                         )
                         .with_centers([f3(*offset_m)])
+                        .with_quaternions([quat(*rotation_xyzw)])
                         .with_colors([rerun::Color::from_unmultiplied_rgba(220, 220, 220, 120)]),
                     ))?,
                 }

@@ -77,6 +77,10 @@ pub struct Sample {
 struct Rotor {
     name: String,
     body: RigidBodyHandle,
+    /// Hub in the body's frame.
+    hub_local: Vector,
+    /// Thrust axis in the body's frame (unit).
+    axis_local: Vector,
     spin: f64,
     propeller: Propeller,
     ground_effect: GroundEffect,
@@ -114,13 +118,17 @@ pub enum Visual {
     Box {
         /// Offset from the link origin, m.
         offset_m: [f64; 3],
+        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
+        rotation_xyzw: [f64; 4],
         /// Half-extents, m.
         half_extents_m: [f64; 3],
     },
-    /// Cylinder along the link's z axis.
+    /// Cylinder along its own z axis.
     Cylinder {
         /// Offset from the link origin, m.
         offset_m: [f64; 3],
+        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
+        rotation_xyzw: [f64; 4],
         /// Radius, m.
         radius_m: f64,
         /// Length, m.
@@ -220,16 +228,16 @@ impl Simulation {
             .urdf_path
             .parent()
             .unwrap_or_else(|| std::path::Path::new("."));
-        let urdf = UrdfRobot::from_robot(&model.robot, options, mesh_dir);
+        let urdf = UrdfRobot::from_robot(&model.lumped, options, mesh_dir);
         let link_names: Vec<String> = urdf
             .links
             .iter()
-            .map(|l| model.robot.links[l.urdf_link_index].name.clone())
+            .map(|l| model.lumped.links[l.urdf_link_index].name.clone())
             .collect();
         let joint_names: Vec<String> = urdf
             .joints
             .iter()
-            .map(|j| model.robot.joints[j.urdf_joint_index].name.clone())
+            .map(|j| model.lumped.joints[j.urdf_joint_index].name.clone())
             .collect();
         let handles = urdf.insert_using_multibody_joints(
             &mut physics.bodies,
@@ -237,10 +245,12 @@ impl Simulation {
             &mut physics.multibody_joints,
             UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
         );
+        // A link's body: the link itself, or the link it was lumped into.
         let body_of = |name: &str| -> Result<RigidBodyHandle> {
+            let body_link = model.frames.get(name).map_or(name, |(b, _)| b.as_str());
             link_names
                 .iter()
-                .position(|n| n == name)
+                .position(|n| n == body_link)
                 .map(|i| handles.links[i].body)
                 .ok_or_else(|| Error::UnknownName {
                     path: model.urdf_path.clone(),
@@ -316,9 +326,18 @@ impl Simulation {
                 .get(&spec_r.link)
                 .copied()
                 .unwrap_or(spec_r.ground_effect);
+            let local = model
+                .frames
+                .get(&spec_r.link)
+                .map(|(_, p)| *p)
+                .unwrap_or_else(rapier3d::na::Isometry3::identity);
+            let t = local.translation.vector;
+            let a = local.rotation * rapier3d::na::Vector3::z();
             rotors.push(Rotor {
                 name: spec_r.link.clone(),
                 body: body_of(&spec_r.link)?,
+                hub_local: Vector::new(t.x as Real, t.y as Real, t.z as Real),
+                axis_local: Vector::new(a.x as Real, a.y as Real, a.z as Real),
                 spin: spec_r.spin as f64,
                 propeller: spec_r.propeller,
                 ground_effect,
@@ -340,7 +359,9 @@ impl Simulation {
         let arm_m = rotors
             .iter()
             .map(|r| {
-                let hub = physics.bodies[r.body].translation();
+                let hub = physics.bodies[r.body]
+                    .position()
+                    .transform_point(r.hub_local);
                 (beam_pose.inverse_transform_point(hub)).x.abs() as f64
             })
             .sum::<f64>()
@@ -497,8 +518,8 @@ impl Simulation {
         let mut mid = Vector::ZERO;
         for (i, r) in self.rotors.iter().enumerate() {
             let body = &self.physics.bodies[r.body];
-            let hub = body.translation();
-            let axis = body.rotation() * Vector::Z;
+            let hub = body.position().transform_point(r.hub_local);
+            let axis = body.rotation() * r.axis_local;
             mid += hub;
             let hit = self.cast_down(hub, -axis);
             let s = &mut self.sample.rotors[i];
@@ -585,8 +606,8 @@ impl Simulation {
             let rs = &self.sample.rotors[i];
             let w = r.motor.state.omega_rad_s;
             let body = &mut self.physics.bodies[r.body];
-            let axis = body.rotation() * Vector::Z;
-            let hub = body.translation();
+            let axis = body.rotation() * r.axis_local;
+            let hub = body.position().transform_point(r.hub_local);
             body.add_force_at_point(axis * rs.thrust_n as Real, hub, true);
             let reaction = -r.spin * r.propeller.c_q * w * w.abs();
             if self.prescribed_thrust_n.is_none() {
@@ -631,21 +652,26 @@ impl Simulation {
 }
 
 fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
-    let Some(l) = model.robot.links.iter().find(|l| l.name == link) else {
+    let Some(l) = model.lumped.links.iter().find(|l| l.name == link) else {
         return Vec::new();
     };
     l.visual
         .iter()
         .filter_map(|v| {
-            let o = v.origin.xyz;
-            let offset_m = [o[0], o[1], o[2]];
+            let p = crate::lump::iso(&v.origin);
+            let t = p.translation.vector;
+            let q = p.rotation;
+            let offset_m = [t.x, t.y, t.z];
+            let rotation_xyzw = [q.i, q.j, q.k, q.w];
             match &v.geometry {
                 urdf_rs::Geometry::Box { size } => Some(Visual::Box {
                     offset_m,
+                    rotation_xyzw,
                     half_extents_m: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
                 }),
                 urdf_rs::Geometry::Cylinder { radius, length } => Some(Visual::Cylinder {
                     offset_m,
+                    rotation_xyzw,
                     radius_m: *radius,
                     length_m: *length,
                 }),

@@ -32,7 +32,6 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
         "/signals/rotor_height_m",
         "/signals/omega_rad_s",
         "/world/vehicle/beam",
-        "/world/vehicle/rotor1",
         "/world/thrust/rotor1",
         "/world/thrust/rotor2",
     ] {
@@ -43,7 +42,7 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
         "/world/ground",
         "/world/pads/raised_pad",
         "/world/vehicle/beam/visual0",
-        "/world/vehicle/rotor1/visual0",
+        "/world/vehicle/beam/visual1",
     ] {
         assert!(
             counts.contains_key(e),
