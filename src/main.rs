@@ -47,6 +47,173 @@ enum Command {
         /// The world file.
         world: PathBuf,
     },
+    /// Hover power, endurance and the best-endurance battery of a vehicle (paper 001).
+    Sizing {
+        /// Vehicle file(s) from models/vehicles/ (several with --table).
+        #[arg(required = true)]
+        vehicles: Vec<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Draw endurance against battery capacity, optimum marked, to this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Capacity range of the plot, Ah (default: up to 4× the file's battery).
+        #[arg(long, value_name = "A:B:STEP")]
+        capacity_ah: Option<String>,
+        /// Compare several vehicles with their measured values (paper 001's Tables 3 and 4).
+        #[arg(long)]
+        table: bool,
+    },
+}
+
+fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {
+    let parts: Vec<f64> = s
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("`{s}`: expected A:B:STEP with numbers"))?;
+    match parts[..] {
+        [a, b, step] if a < b && step > 0.0 && a.is_finite() && b.is_finite() => Ok((a, b, step)),
+        _ => anyhow::bail!("`{s}`: expected A:B:STEP with A < B and STEP > 0"),
+    }
+}
+
+fn sizing(
+    vehicles: &[PathBuf],
+    json: bool,
+    plot: Option<&PathBuf>,
+    range: Option<&str>,
+    table: bool,
+) -> anyhow::Result<()> {
+    use dronecoil::sizing;
+    use dronecoil::vehicle::Vehicle;
+    if table {
+        println!(
+            "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
+            "vehicle", "P_b [W]", "meas.", "err %", "t_f [min]", "meas.", "err %"
+        );
+        for path in vehicles {
+            let v = Vehicle::load(path)?;
+            let r = sizing::report(&v);
+            let err = |p: Option<f64>, m: Option<f64>| match (p, m) {
+                (Some(p), Some(m)) => format!("{:+.2}", (p / m - 1.0) * 100.0),
+                _ => "—".into(),
+            };
+            let num = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.2}"));
+            println!(
+                "{:<34} {:>9.1} {:>9} {:>7} {:>9} {:>9} {:>7}",
+                r.name,
+                r.hover.battery_power_w,
+                num(r.measured_battery_power_w),
+                err(Some(r.hover.battery_power_w), r.measured_battery_power_w),
+                num(r.endurance_min),
+                num(r.measured_endurance_min),
+                err(r.endurance_min, r.measured_endurance_min),
+            );
+            for w in &v.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        return Ok(());
+    }
+    anyhow::ensure!(
+        vehicles.len() == 1,
+        "give one vehicle (or --table for several)"
+    );
+    let v = Vehicle::load(&vehicles[0])?;
+    for w in &v.warnings {
+        eprintln!("warning: {w}");
+    }
+    let r = sizing::report(&v);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        let h = &r.hover;
+        println!(
+            "{} ({:.3} kg, W = {:.2} N)",
+            r.name,
+            sizing::mass_kg(&v),
+            h.weight_n
+        );
+        let rows: [(&str, f64, &str); 17] = [
+            ("air density ρ", h.density_kg_m3, "kg/m³"),
+            ("air viscosity μ", h.viscosity_pa_s, "Pa·s"),
+            ("thrust per rotor T", h.thrust_per_rotor_n, "N"),
+            ("induced velocity v_i", h.induced_velocity_m_s, "m/s"),
+            ("ideal power P_id", h.ideal_power_w, "W"),
+            ("solidity σ", h.solidity, ""),
+            ("pitch angle θ75", h.theta75_rad, "rad"),
+            ("k_tip (eq. 11)", h.k_tip, ""),
+            ("tip speed, BET (eq. 10)", h.tip_speed_bet_m_s, "m/s"),
+            ("tip speed, corrected (eq. 14)", h.tip_speed_m_s, "m/s"),
+            ("rotor speed Ω", h.omega_rad_s, "rad/s"),
+            ("Reynolds number Re", h.reynolds, ""),
+            ("figure of merit f", h.figure_of_merit, ""),
+            ("shaft power P_sh", h.shaft_power_w, "W"),
+            ("torque Q", h.torque_nm, "N·m"),
+            ("drive efficiency η_e", h.drive_efficiency, ""),
+            ("battery power P_b", h.battery_power_w, "W"),
+        ];
+        for (name, value, unit) in rows {
+            println!("  {name:<32} {value:>14.6} {unit}");
+        }
+        if let Some(m) = r.measured_battery_power_w {
+            println!(
+                "  {:<32} {:>14.1} W ({:+.2} %)",
+                "measured P_b",
+                m,
+                (h.battery_power_w / m - 1.0) * 100.0
+            );
+        }
+        if let (Some(d), Some(e), Some(b)) = (r.battery_delta, r.battery_epsilon, r.battery_beta) {
+            println!(
+                "  {:<32} δ = {d:.4}, ε = {e:.5}, β = {b:.5}",
+                "battery law (eq. 20)"
+            );
+        }
+        if let Some(t) = r.endurance_min {
+            println!("  {:<32} {:>14.2} min", "hover endurance t_f", t);
+        }
+        if let (Some(m), Some(t)) = (r.measured_endurance_min, r.endurance_min) {
+            println!(
+                "  {:<32} {:>14.2} min ({:+.2} %)",
+                "measured t_f",
+                m,
+                (t / m - 1.0) * 100.0
+            );
+        }
+        if let Some(b) = &r.best_endurance {
+            println!(
+                "  best endurance: W = {:.2} N, C0 = {:.2} Ah, t_f = {:.2} min; closed form (eqs. 29–38) W* = {:.2} N ({:+.1} %), as printed {:.2} N",
+                b.weight_n,
+                b.capacity_ah,
+                b.endurance_min,
+                b.closed_form_weight_n,
+                (b.closed_form_weight_n / b.weight_n - 1.0) * 100.0,
+                b.closed_form_weight_as_printed_n
+            );
+        }
+    }
+    if let Some(png) = plot {
+        let range = match range {
+            Some(s) => parse_range(s)?,
+            None => {
+                let c = v
+                    .file
+                    .battery
+                    .map(|b| b.capacity_ah)
+                    .context("the vehicle has no [battery] to plot")?;
+                (c * 0.1, c * 4.0, c * 0.02)
+            }
+        };
+        dronecoil::sizing::plot(&v, png, range)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+        if !json {
+            println!("  wrote {}", png.display());
+        }
+    }
+    Ok(())
 }
 
 fn parse_set(items: &[String]) -> anyhow::Result<Vec<(String, String)>> {
@@ -105,6 +272,19 @@ fn real_main() -> anyhow::Result<()> {
                 return Err(e).context(format!("{}: run stopped", world.display()));
             }
         }
+        Command::Sizing {
+            vehicles,
+            json,
+            plot,
+            capacity_ah,
+            table,
+        } => sizing(
+            &vehicles,
+            json,
+            plot.as_ref(),
+            capacity_ah.as_deref(),
+            table,
+        )?,
         Command::Check { world } => {
             let (w, m) = load(&world, &[])?;
             // Building the simulation checks names and the rapier model as well.
