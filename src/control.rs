@@ -10,7 +10,17 @@
 //!
 //! The disturbance observer estimates `d = m·dv/dt − u` through a first-order filter of cutoff
 //! `g`: `d̂ = g·m·v − x`, `dx/dt = −g·x + g·(u + g·m·v)`, where `u` is the net vertical force the
-//! controller commanded; `d̂` is subtracted from the next command.
+//! controller commanded; `d̂` is subtracted from the next command. The same observer can be put
+//! on the pitch loop (`pitch_dob_cutoff_rad_s`, off in the paper).
+//!
+//! Besides the command it applies, the controller reports the rotor thrusts its nominal model
+//! *requires* to follow the reference: eq. (18b) applied to the nominal inverse dynamics
+//! `F_z = m·(g + z̈_ref)`, `T_θ = J·θ̈_ref`. In steady hover these are the thrusts the rotors
+//! really produce (F1 = F2 = m·g/2 on the level bench), whatever share of them the feedback,
+//! the integrator and the observers supply against the ground effect the controller does not
+//! model — which is what the current-based estimator needs for `I∞` (eq. 10). The commands
+//! themselves are not used for that: in ground effect they are the free-air thrusts divided by
+//! `C_IGE`, which would make `I/I∞ = 1` by construction.
 
 use serde::{Deserialize, Serialize};
 
@@ -27,6 +37,9 @@ pub struct BenchControlParams {
     /// Cutoff of the disturbance observer's filter, rad/s; 0 turns it off.
     #[serde(default = "d_dob")]
     pub dob_cutoff_rad_s: f64,
+    /// Cutoff of a disturbance observer on the pitch loop, rad/s; 0 (the paper) turns it off.
+    #[serde(default)]
+    pub pitch_dob_cutoff_rad_s: f64,
 }
 
 fn d_alt_pole() -> f64 {
@@ -45,7 +58,51 @@ impl Default for BenchControlParams {
             altitude_pole_rad_s: d_alt_pole(),
             pitch_pole_rad_s: d_pitch_pole(),
             dob_cutoff_rad_s: d_dob(),
+            pitch_dob_cutoff_rad_s: 0.0,
         }
+    }
+}
+
+/// A velocity-based disturbance observer on a plant `inertia·dv/dt = u + d`, with a first-order
+/// filter of cutoff `g`: `d̂ = g·inertia·v − x`, `dx/dt = −g·x + g·(u + g·inertia·v)`.
+#[derive(Debug, Clone)]
+pub struct Dob {
+    inertia: f64,
+    g: f64,
+    x: f64,
+    last_u: f64,
+    started: bool,
+}
+
+impl Dob {
+    /// An observer for a plant of mass or inertia `inertia`, cutoff `g` rad/s (0: off).
+    pub fn new(inertia: f64, g: f64) -> Self {
+        Self {
+            inertia,
+            g,
+            x: 0.0,
+            last_u: 0.0,
+            started: false,
+        }
+    }
+
+    /// Updates with the velocity `v` and returns `d̂` (0 when off).
+    pub fn update(&mut self, v: f64, dt_s: f64) -> f64 {
+        let (g, j) = (self.g, self.inertia);
+        if g <= 0.0 {
+            return 0.0;
+        }
+        if !self.started {
+            self.x = g * j * v;
+            self.started = true;
+        }
+        self.x += dt_s * (-g * self.x + g * (self.last_u + g * j * v));
+        g * j * v - self.x
+    }
+
+    /// Records the effort actually applied this step (seen by the next update).
+    pub fn applied(&mut self, u: f64) {
+        self.last_u = u;
     }
 }
 
@@ -62,6 +119,20 @@ pub struct BenchFeedback {
     pub pitch_rate_rad_s: f64,
 }
 
+/// The reference of one control step, with its accelerations (for the nominal inverse
+/// dynamics).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct BenchReference {
+    /// Altitude reference, m.
+    pub z_m: f64,
+    /// Its second derivative, m/s².
+    pub z_acc_m_s2: f64,
+    /// Pitch reference, rad.
+    pub pitch_rad: f64,
+    /// Its second derivative, rad/s².
+    pub pitch_acc_rad_s2: f64,
+}
+
 /// Output of one control step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct BenchCommand {
@@ -71,12 +142,15 @@ pub struct BenchCommand {
     pub torque_pitch_nm: f64,
     /// Rotor thrust references `[F1, F2]` by eq. (18b), N.
     pub rotor_thrust_n: [f64; 2],
+    /// Rotor thrusts the nominal model requires (before the observers' compensation), N.
+    pub rotor_thrust_required_n: [f64; 2],
 }
 
 /// Altitude PID + DOB and pitch PD of the bench.
 #[derive(Debug, Clone)]
 pub struct BenchController {
     mass_kg: f64,
+    inertia_kg_m2: f64,
     gravity_m_s2: f64,
     arm_m: f64,
     kp_z: f64,
@@ -84,11 +158,9 @@ pub struct BenchController {
     kd_z: f64,
     kp_th: f64,
     kd_th: f64,
-    dob_g: f64,
     integral_z: f64,
-    dob_x: f64,
-    last_net_force_n: f64,
-    initialised: bool,
+    dob_z: Dob,
+    dob_pitch: Dob,
 }
 
 impl BenchController {
@@ -105,6 +177,7 @@ impl BenchController {
         let pt = params.pitch_pole_rad_s;
         Self {
             mass_kg,
+            inertia_kg_m2,
             gravity_m_s2,
             arm_m,
             kp_z: 3.0 * mass_kg * pz * pz,
@@ -112,43 +185,25 @@ impl BenchController {
             kd_z: 3.0 * mass_kg * pz,
             kp_th: inertia_kg_m2 * pt * pt,
             kd_th: 2.0 * inertia_kg_m2 * pt,
-            dob_g: params.dob_cutoff_rad_s,
             integral_z: 0.0,
-            dob_x: 0.0,
-            last_net_force_n: 0.0,
-            initialised: false,
+            dob_z: Dob::new(mass_kg, params.dob_cutoff_rad_s),
+            dob_pitch: Dob::new(inertia_kg_m2, params.pitch_dob_cutoff_rad_s),
         }
     }
 
-    /// One control step of length `dt_s` towards `z_ref_m`, `pitch_ref_rad`.
-    pub fn update(
-        &mut self,
-        fb: &BenchFeedback,
-        z_ref_m: f64,
-        pitch_ref_rad: f64,
-        dt_s: f64,
-    ) -> BenchCommand {
+    /// One control step of length `dt_s` towards the reference.
+    pub fn update(&mut self, fb: &BenchFeedback, r: &BenchReference, dt_s: f64) -> BenchCommand {
+        let (z_ref_m, pitch_ref_rad) = (r.z_m, r.pitch_rad);
         let m = self.mass_kg;
-        let g = self.dob_g;
-        if !self.initialised {
-            // Start the observer at rest: x such that d̂ = 0.
-            self.dob_x = g * m * fb.vz_m_s;
-            self.initialised = true;
-        }
-        // Disturbance observer update with the force commanded last step.
-        let d_hat = if g > 0.0 {
-            self.dob_x +=
-                dt_s * (-g * self.dob_x + g * (self.last_net_force_n + g * m * fb.vz_m_s));
-            g * m * fb.vz_m_s - self.dob_x
-        } else {
-            0.0
-        };
+        let d_z = self.dob_z.update(fb.vz_m_s, dt_s);
+        let d_pitch = self.dob_pitch.update(fb.pitch_rate_rad_s, dt_s);
         let e_z = z_ref_m - fb.z_m;
         let integral = self.integral_z + e_z * dt_s;
         let u_pid = self.kp_z * e_z + self.ki_z * integral - self.kd_z * fb.vz_m_s;
-        let wanted = u_pid - d_hat + m * self.gravity_m_s2;
+        let wanted = u_pid - d_z + m * self.gravity_m_s2;
         let e_th = pitch_ref_rad - fb.pitch_rad;
-        let torque = self.kp_th * e_th - self.kd_th * fb.pitch_rate_rad_s;
+        let u_pd = self.kp_th * e_th - self.kd_th * fb.pitch_rate_rad_s;
+        let torque = u_pd - d_pitch;
         let rotor_thrust_n = allocate(wanted, torque, fb.pitch_rad, self.arm_m);
         // What the rotors will actually be asked for, after the allocation's limits.
         let thrust_z = (rotor_thrust_n[0] + rotor_thrust_n[1]) * fb.pitch_rad.cos();
@@ -156,12 +211,20 @@ impl BenchController {
         if (thrust_z - wanted).abs() < 1e-9 * (1.0 + wanted.abs()) {
             self.integral_z = integral;
         }
-        // The observer must see the force actually commanded, not the one wanted.
-        self.last_net_force_n = thrust_z - m * self.gravity_m_s2;
+        // The observers must see the effort actually commanded, not the one wanted.
+        self.dob_z.applied(thrust_z - m * self.gravity_m_s2);
+        self.dob_pitch.applied(torque);
+        let required = allocate(
+            m * (self.gravity_m_s2 + r.z_acc_m_s2),
+            self.inertia_kg_m2 * r.pitch_acc_rad_s2,
+            fb.pitch_rad,
+            self.arm_m,
+        );
         BenchCommand {
             thrust_z_n: thrust_z,
             torque_pitch_nm: torque,
             rotor_thrust_n,
+            rotor_thrust_required_n: required,
         }
     }
 }

@@ -47,6 +47,38 @@ enum Command {
         /// The world file.
         world: PathBuf,
     },
+    /// Run the cartesian product of overrides of a world in parallel; one row per run in
+    /// DIR/sweep.csv.
+    Sweep {
+        /// The world file.
+        world: PathBuf,
+        /// `KEY=V1,V2,...` (repeatable; `K1:K2=A1:B1,A2:B2` varies keys together).
+        #[arg(long = "set", value_name = "KEY=V1,V2", required = true)]
+        set: Vec<String>,
+        /// Parallel runs (default: every core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Output folder.
+        #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+    },
+    /// Fit Ca and Cb of eq. (14) to a run's logged rotor heights and current ratios.
+    Identify {
+        /// A timeseries.csv written with the estimator on.
+        timeseries: PathBuf,
+        /// Rotor number (from 1).
+        #[arg(long, default_value_t = 1)]
+        rotor: usize,
+        /// Rotor radius R, m.
+        #[arg(long, default_value_t = 0.34)]
+        radius_m: f64,
+        /// Ignore rows before this time (the take-off), s.
+        #[arg(long, default_value_t = 0.0)]
+        from_s: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Hover power, endurance and the best-endurance battery of a vehicle (paper 001).
     Sizing {
         /// Vehicle file(s) from models/vehicles/ (several with --table).
@@ -285,6 +317,89 @@ fn real_main() -> anyhow::Result<()> {
             capacity_ah.as_deref(),
             table,
         )?,
+        Command::Sweep {
+            world,
+            set,
+            jobs,
+            out,
+        } => {
+            let groups = set
+                .iter()
+                .map(|g| dronecoil::sweep::parse_group(g).map_err(anyhow::Error::msg))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let rows = dronecoil::sweep::run_sweep(
+                &world,
+                &groups,
+                jobs,
+                std::io::stderr().is_terminal(),
+            )?;
+            let path = dronecoil::sweep::csv_path(&out);
+            dronecoil::sweep::write_csv(&path, &rows)?;
+            let failed = rows.iter().filter(|r| r.error.is_some()).count();
+            println!(
+                "{}: {} runs, {} failed",
+                world.display(),
+                rows.len(),
+                failed
+            );
+            for (i, r) in rows.iter().enumerate() {
+                let ov: Vec<String> = r
+                    .overrides
+                    .iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect();
+                let m = |k: &str, scale: f64| {
+                    r.metrics
+                        .get(k)
+                        .filter(|v| v.is_finite())
+                        .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
+                };
+                match &r.error {
+                    Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
+                    None => println!(
+                        "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
+                        ov.join(" "),
+                        m("z_track_max_abs_err_m", 1e3),
+                        m("z_est_mean_err_m", 1e3),
+                        m("z_est_rmsd_m", 1e3),
+                        m("pitch_est_rmsd_rad", 1e3),
+                    ),
+                }
+            }
+            println!("  wrote {}", path.display());
+        }
+        Command::Identify {
+            timeseries,
+            rotor,
+            radius_m,
+            from_s,
+            json,
+        } => {
+            anyhow::ensure!(
+                radius_m > 0.0 && radius_m.is_finite(),
+                "--radius-m must be > 0"
+            );
+            let pts = dronecoil::identify::read_points(&timeseries, rotor, from_s)?;
+            let fit = dronecoil::identify::fit(&pts, radius_m).with_context(|| {
+                format!(
+                    "{}: too few usable points ({}) to fit",
+                    timeseries.display(),
+                    pts.len()
+                )
+            })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&fit)?);
+            } else {
+                println!(
+                    "{} rotor {rotor} (R = {radius_m} m, {} points)",
+                    timeseries.display(),
+                    fit.points
+                );
+                println!("  Ca = {:.4} ± {:.4}", fit.ca, fit.ca_std_err);
+                println!("  Cb = {:.4} ± {:.4}", fit.cb, fit.cb_std_err);
+                println!("  RMS residual of I/I∞ = {:.5}", fit.rms_residual);
+            }
+        }
         Command::Check { world } => {
             let (w, m) = load(&world, &[])?;
             // Building the simulation checks names and the rapier model as well.

@@ -24,7 +24,9 @@ impl CsvWriter {
             out: BufWriter::with_capacity(1 << 16, file),
             path: path.to_path_buf(),
         };
-        let mut header = String::from("t_s,z_m,z_ref_m,pitch_rad,pitch_ref_rad");
+        let mut header = String::from(
+            "t_s,z_m,z_ref_m,pitch_rad,pitch_ref_rad,z_est_m,pitch_est_rad,z_obs_m,pitch_obs_rad",
+        );
         for i in 1..=rotors {
             for c in [
                 "height_m",
@@ -35,6 +37,10 @@ impl CsvWriter {
                 "ge_factor",
                 "current_a",
                 "current_meas_a",
+                "thrust_req_n",
+                "current_ratio",
+                "height_est_m",
+                "est_saturated",
             ] {
                 header.push_str(&format!(",rotor{i}_{c}"));
             }
@@ -52,13 +58,21 @@ impl CsvWriter {
         let r = (|| -> std::io::Result<()> {
             write!(
                 o,
-                "{:.6},{:.6e},{:.6e},{:.6e},{:.6e}",
-                s.t_s, s.z_m, s.z_ref_m, s.pitch_rad, s.pitch_ref_rad
+                "{:.6},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+                s.t_s,
+                s.z_m,
+                s.z_ref_m,
+                s.pitch_rad,
+                s.pitch_ref_rad,
+                s.z_est_m,
+                s.pitch_est_rad,
+                s.z_obs_m,
+                s.pitch_obs_rad
             )?;
             for r in &s.rotors {
                 write!(
                     o,
-                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e}",
+                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}",
                     r.height_m,
                     r.omega_rad_s,
                     r.omega_ref_rad_s,
@@ -66,7 +80,11 @@ impl CsvWriter {
                     r.thrust_ref_n,
                     r.ge_factor,
                     r.current_a,
-                    r.current_meas_a
+                    r.current_meas_a,
+                    r.thrust_req_n,
+                    r.current_ratio,
+                    r.height_est_m,
+                    u8::from(r.est_saturated)
                 )?;
             }
             o.write_all(b"\n")
@@ -93,6 +111,36 @@ pub struct MetricsAccumulator {
     current: Vec<Vec<(f64, u64)>>,
     z_final_m: f64,
     nonfinite: bool,
+    est: ErrStats,
+    est_pitch: ErrStats,
+    est_saturated: u64,
+}
+
+/// Signed-error statistics: mean, max |e|, RMS.
+#[derive(Debug, Clone, Copy, Default)]
+struct ErrStats {
+    n: u64,
+    sum: f64,
+    sq: f64,
+    max: f64,
+}
+
+impl ErrStats {
+    fn add(&mut self, e: f64) {
+        self.n += 1;
+        self.sum += e;
+        self.sq += e * e;
+        self.max = self.max.max(e.abs());
+    }
+    fn mean(&self) -> Option<f64> {
+        (self.n > 0).then(|| self.sum / self.n as f64)
+    }
+    fn rms(&self) -> Option<f64> {
+        (self.n > 0).then(|| (self.sq / self.n as f64).sqrt())
+    }
+    fn max_abs(&self) -> Option<f64> {
+        (self.n > 0).then_some(self.max)
+    }
 }
 
 impl MetricsAccumulator {
@@ -108,6 +156,9 @@ impl MetricsAccumulator {
             current: vec![vec![(0.0, 0); windows.len()]; rotors],
             z_final_m: f64::NAN,
             nonfinite: false,
+            est: ErrStats::default(),
+            est_pitch: ErrStats::default(),
+            est_saturated: 0,
         }
     }
 
@@ -136,6 +187,13 @@ impl MetricsAccumulator {
             self.pitch_sq += ep * ep;
             self.z_max = self.z_max.max(ez.abs());
             self.pitch_max = self.pitch_max.max(ep.abs());
+            if s.estimator_on {
+                self.est.add(s.z_est_m - s.z_m);
+                self.est_pitch.add(s.pitch_est_rad - s.pitch_rad);
+                if s.rotors.iter().any(|r| r.est_saturated) {
+                    self.est_saturated += 1;
+                }
+            }
         }
     }
 
@@ -177,6 +235,14 @@ impl MetricsAccumulator {
             steady_windows_s: self.windows.clone(),
             steady_samples: self.n,
             nonfinite_seen: self.nonfinite,
+            z_est_mean_err_m: self.est.mean(),
+            z_est_max_abs_err_m: self.est.max_abs(),
+            z_est_rmsd_m: self.est.rms(),
+            pitch_est_mean_err_rad: self.est_pitch.mean(),
+            pitch_est_max_abs_err_rad: self.est_pitch.max_abs(),
+            pitch_est_rmsd_rad: self.est_pitch.rms(),
+            est_saturated_fraction: (self.est.n > 0)
+                .then(|| self.est_saturated as f64 / self.est.n as f64),
             rotor_current_means: per_rotor,
         }
     }
@@ -234,6 +300,20 @@ pub struct Metrics {
     pub steady_samples: u64,
     /// Whether a non-finite z or pitch was ever seen.
     pub nonfinite_seen: bool,
+    /// Mean of z_est − z over the steady windows (signed), m.
+    pub z_est_mean_err_m: Option<f64>,
+    /// Largest |z_est − z| over the steady windows, m.
+    pub z_est_max_abs_err_m: Option<f64>,
+    /// RMS of z_est − z over the steady windows, m.
+    pub z_est_rmsd_m: Option<f64>,
+    /// Mean of pitch_est − pitch (signed), rad.
+    pub pitch_est_mean_err_rad: Option<f64>,
+    /// Largest |pitch_est − pitch|, rad.
+    pub pitch_est_max_abs_err_rad: Option<f64>,
+    /// RMS of pitch_est − pitch, rad.
+    pub pitch_est_rmsd_rad: Option<f64>,
+    /// Fraction of steady samples with a saturated rotor estimate.
+    pub est_saturated_fraction: Option<f64>,
     /// `rotor{i}_current_mean_a`: the mean true current in each steady window, A.
     #[serde(flatten)]
     pub rotor_current_means: BTreeMap<String, Vec<Option<f64>>>,
@@ -278,6 +358,20 @@ impl Metrics {
             "  pitch max        {:>14}\n",
             f(self.pitch_track_max_abs_err_rad, 1e3, "mrad")
         ));
+        if self.z_est_rmsd_m.is_some() {
+            s.push_str(&format!(
+                "  z est err        {:>14}   (mean {}, max {})\n",
+                f(self.z_est_rmsd_m, 1e3, "mm rms"),
+                f(self.z_est_mean_err_m, 1e3, "mm"),
+                f(self.z_est_max_abs_err_m, 1e3, "mm")
+            ));
+            s.push_str(&format!(
+                "  pitch est err    {:>14}   (mean {}, max {})\n",
+                f(self.pitch_est_rmsd_rad, 1e3, "mrad rms"),
+                f(self.pitch_est_mean_err_rad, 1e3, "mrad"),
+                f(self.pitch_est_max_abs_err_rad, 1e3, "mrad")
+            ));
+        }
         for (k, v) in &self.rotor_current_means {
             let vals: Vec<String> = v
                 .iter()

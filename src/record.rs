@@ -136,7 +136,11 @@ impl Recorder {
             ("signals/current_a", currents),
             ("signals/thrust_n", per_rotor("")),
             ("signals/ge_factor", per_rotor("")),
-            ("signals/rotor_height_m", per_rotor("")),
+            ("signals/rotor_height_m", {
+                let mut v = per_rotor("");
+                v.extend(per_rotor(" estimated"));
+                v
+            }),
             ("signals/omega_rad_s", per_rotor("")),
         ];
         for (entity, names) in series {
@@ -175,10 +179,13 @@ impl Recorder {
                 ),
             ))?;
         }
-        e(rec.log("signals/z_m", &rerun::Scalars::new([s.z_m, s.z_ref_m])))?;
+        e(rec.log(
+            "signals/z_m",
+            &rerun::Scalars::new([s.z_m, s.z_ref_m, s.z_est_m]),
+        ))?;
         e(rec.log(
             "signals/pitch_rad",
-            &rerun::Scalars::new([s.pitch_rad, s.pitch_ref_rad]),
+            &rerun::Scalars::new([s.pitch_rad, s.pitch_ref_rad, s.pitch_est_rad]),
         ))?;
         for (r, arrow) in s.rotors.iter().zip(&self.arrow_paths) {
             let v = r
@@ -199,8 +206,14 @@ impl Recorder {
         };
         e(per_rotor("signals/thrust_n", &|r| r.thrust_n))?;
         e(per_rotor("signals/ge_factor", &|r| r.ge_factor))?;
-        e(per_rotor("signals/rotor_height_m", &|r| r.height_m))?;
         e(per_rotor("signals/omega_rad_s", &|r| r.omega_rad_s))?;
+        buf.clear();
+        buf.extend(s.rotors.iter().map(|r| r.height_m));
+        buf.extend(s.rotors.iter().map(|r| r.height_est_m));
+        e(rec.log(
+            "signals/rotor_height_m",
+            &rerun::Scalars::new(buf.iter().copied()),
+        ))?;
         buf.clear();
         buf.extend(s.rotors.iter().map(|r| r.current_a));
         buf.extend(s.rotors.iter().map(|r| r.current_meas_a));

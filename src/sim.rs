@@ -11,11 +11,12 @@
 //! collision group), so a pad under one rotor changes that rotor alone.
 
 use crate::aero::{GroundEffect, Propeller};
-use crate::control::{BenchController, BenchFeedback};
+use crate::control::{BenchController, BenchFeedback, BenchReference};
 use crate::error::{Error, Result};
+use crate::estimate::{BenchObserver, CurrentEstimator, RotorNominal};
 use crate::model::{Model, VehicleKind};
 use crate::motor::{CurrentSensor, Motor};
-use crate::world::{World, schedule_value};
+use crate::world::{Feedback, World, schedule_accel, schedule_value};
 use rand::SeedableRng;
 use rand::rngs::SmallRng;
 use rapier3d::prelude::*;
@@ -47,6 +48,14 @@ pub struct RotorSample {
     pub current_a: f64,
     /// Measured motor current, A.
     pub current_meas_a: f64,
+    /// Thrust the controller's nominal model requires (the estimator's F in eq. 10), N.
+    pub thrust_req_n: f64,
+    /// Estimated height (NaN-free; the ceiling when saturated), m.
+    pub height_est_m: f64,
+    /// Whether the height estimate is saturated.
+    pub est_saturated: bool,
+    /// Measured current ratio `I/I∞` the estimator formed.
+    pub current_ratio: f64,
     /// Hub position in the world, m.
     pub hub_world_m: [f64; 3],
     /// Thrust axis in the world (unit).
@@ -70,6 +79,16 @@ pub struct Sample {
     pub pitch_rate_rad_s: f64,
     /// Pitch reference, rad.
     pub pitch_ref_rad: f64,
+    /// Estimated altitude (eq. 16), m; equal to `z_m` when the estimator is off.
+    pub z_est_m: f64,
+    /// Estimated pitch (eq. 16), rad; equal to `pitch_rad` when the estimator is off.
+    pub pitch_est_rad: f64,
+    /// Whether the estimator ran.
+    pub estimator_on: bool,
+    /// The model-based observer's altitude (with `feedback = "estimate"`), m.
+    pub z_obs_m: f64,
+    /// The model-based observer's pitch, rad.
+    pub pitch_obs_rad: f64,
     /// Per rotor, numbered from 1 in the model's order.
     pub rotors: Vec<RotorSample>,
 }
@@ -156,8 +175,27 @@ pub struct Simulation {
     z0: f64,
     pitch0: f64,
     prescribed_thrust_n: Option<Vec<f64>>,
+    estimator: Option<CurrentEstimator>,
+    observer: Option<BenchObserver>,
+    feedback: Feedback,
+    estimate_feedback_from_s: f64,
+    est_rates: EstimateRates,
+    scratch: [Vec<f64>; 3],
     sample: Sample,
 }
+
+/// Filtered derivatives of the estimate, for closing the loops on it.
+#[derive(Debug, Clone, Copy, Default)]
+struct EstimateRates {
+    z_last: f64,
+    pitch_last: f64,
+    vz: f64,
+    pitch_rate: f64,
+    started: bool,
+}
+
+/// Cutoff of the differentiators applied to the estimate, rad/s.
+const EST_DIFF_CUTOFF_RAD_S: f64 = 150.0;
 
 fn v3(a: Vector) -> [f64; 3] {
     [a.x as f64, a.y as f64, a.z as f64]
@@ -383,6 +421,50 @@ impl Simulation {
         physics.step();
         physics.integration_parameters.dt = world.spec.dt_s as Real;
 
+        let est_spec = world.spec.estimator;
+        let estimator = if est_spec.enabled {
+            let mut nominal = Vec::with_capacity(rotors.len());
+            for (spec_r, r) in model.rotors.iter().zip(&rotors) {
+                // The estimator's model is He's: take Ca, Cb from the rotor's world model, else
+                // from the model file.
+                let (ca, cb) = match (r.ground_effect, spec_r.ground_effect) {
+                    (GroundEffect::He { ca, cb }, _) | (_, GroundEffect::He { ca, cb }) => (ca, cb),
+                    _ => {
+                        return Err(world.invalid(
+                            "estimator.enabled",
+                            format!("rotor `{}` has no He model (Ca, Cb) to invert", r.name),
+                        ));
+                    }
+                };
+                nominal.push(RotorNominal {
+                    radius_m: spec_r.propeller.radius_m,
+                    c_f: spec_r.propeller.c_f * est_spec.c_f_scale,
+                    c_q: spec_r.propeller.c_q * est_spec.c_q_scale,
+                    k_tau_nm_a: spec_r.motor.k_tau_nm_a * est_spec.k_tau_scale,
+                    viscous_nm_s_rad: spec_r.motor.viscous_nm_s_rad,
+                    inertia_kg_m2: spec_r.motor.inertia_kg_m2,
+                    esc_bandwidth_rad_s: spec_r.esc.speed_bandwidth_rad_s,
+                    coulomb_nm: spec_r.motor.coulomb_nm,
+                    ca: ca * est_spec.ca_scale,
+                    cb: cb * est_spec.cb_scale,
+                });
+            }
+            Some(CurrentEstimator::new(est_spec, nominal, arm_m))
+        } else {
+            None
+        };
+        let observer = (estimator.is_some() && world.spec.control.feedback == Feedback::Estimate)
+            .then(|| {
+                BenchObserver::new(
+                    world.spec.start.z_m,
+                    world.spec.start.pitch_rad,
+                    est_spec.observer_bandwidth_rad_s,
+                    *nominal_mass_kg,
+                    *nominal_pitch_inertia_kg_m2,
+                    arm_m,
+                    world.spec.gravity_m_s2,
+                )
+            });
         let n = rotors.len();
         let mut sim = Self {
             physics,
@@ -403,6 +485,12 @@ impl Simulation {
             z0: world.spec.start.z_m,
             pitch0: world.spec.start.pitch_rad,
             prescribed_thrust_n: None,
+            estimator,
+            observer,
+            feedback: world.spec.control.feedback,
+            estimate_feedback_from_s: world.spec.control.estimate_feedback_from_s,
+            est_rates: EstimateRates::default(),
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             sample: Sample {
                 rotors: vec![RotorSample::default(); n],
                 ..Default::default()
@@ -418,9 +506,12 @@ impl Simulation {
     fn spin_up(&mut self) {
         let weight = self.controller_weight_n();
         let share = weight / self.rotors.len() as f64;
-        for r in &mut self.rotors {
+        for (r, rs) in self.rotors.iter_mut().zip(self.sample.rotors.iter_mut()) {
             let w = r.propeller.omega_for_thrust(share);
             r.motor.set_steady(w);
+            rs.thrust_req_n = share;
+            rs.thrust_ref_n = share;
+            rs.omega_ref_rad_s = w;
         }
     }
 
@@ -550,24 +641,49 @@ impl Simulation {
     /// when detected and an [`Error::Diverged`] names the time, the body and the quantity.
     pub fn step(&mut self) -> Result<()> {
         let dt = self.dt_s;
-        // Control at the control rate, held in between.
+        // Estimate and control at the control rate, held in between.
         if self.prescribed_thrust_n.is_none() && self.step_index.is_multiple_of(self.control_every)
         {
-            let s = &self.sample;
-            let fb = BenchFeedback {
-                z_m: s.z_m,
-                vz_m_s: s.vz_m_s,
-                pitch_rad: s.pitch_rad,
-                pitch_rate_rad_s: s.pitch_rate_rad_s,
-            };
             let ctl_dt = dt * self.control_every as f64;
-            let cmd = self
-                .controller
-                .update(&fb, s.z_ref_m, s.pitch_ref_rad, ctl_dt);
+            self.estimate(ctl_dt);
+            let s = &self.sample;
+            let on_estimate =
+                self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
+            let fb = match on_estimate {
+                false => BenchFeedback {
+                    z_m: s.z_m,
+                    vz_m_s: s.vz_m_s,
+                    pitch_rad: s.pitch_rad,
+                    pitch_rate_rad_s: s.pitch_rate_rad_s,
+                },
+                true => match &self.observer {
+                    Some(o) => BenchFeedback {
+                        z_m: o.z_m,
+                        vz_m_s: o.vz_m_s,
+                        pitch_rad: o.pitch_rad,
+                        pitch_rate_rad_s: o.pitch_rate_rad_s,
+                    },
+                    None => BenchFeedback {
+                        z_m: s.z_est_m,
+                        vz_m_s: self.est_rates.vz,
+                        pitch_rad: s.pitch_est_rad,
+                        pitch_rate_rad_s: self.est_rates.pitch_rate,
+                    },
+                },
+            };
+            let t = s.t_s;
+            let reference = BenchReference {
+                z_m: s.z_ref_m,
+                z_acc_m_s2: schedule_accel(&self.z_segments, self.z0, t),
+                pitch_rad: s.pitch_ref_rad,
+                pitch_acc_rad_s2: schedule_accel(&self.pitch_segments, self.pitch0, t),
+            };
+            let cmd = self.controller.update(&fb, &reference, ctl_dt);
             for (i, r) in self.rotors.iter().enumerate() {
                 let f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
                 let rs = &mut self.sample.rotors[i];
                 rs.thrust_ref_n = f;
+                rs.thrust_req_n = cmd.rotor_thrust_required_n.get(i).copied().unwrap_or(f);
                 rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
             }
         }
@@ -619,6 +735,58 @@ impl Simulation {
         self.check_finite()?;
         self.sense();
         Ok(())
+    }
+
+    /// Runs the estimator on the measured currents and the last commands, and the
+    /// differentiators of its output.
+    fn estimate(&mut self, ctl_dt: f64) {
+        let Some(est) = self.estimator.as_mut() else {
+            let s = &mut self.sample;
+            s.z_est_m = s.z_m;
+            s.pitch_est_rad = s.pitch_rad;
+            s.z_obs_m = s.z_m;
+            s.pitch_obs_rad = s.pitch_rad;
+            return;
+        };
+        let [meas, req, wref] = &mut self.scratch;
+        for (i, r) in self.sample.rotors.iter().enumerate() {
+            meas[i] = r.current_meas_a;
+            // Before the first control step there is no command yet: use the hover share.
+            req[i] = r.thrust_req_n;
+            wref[i] = r.omega_ref_rad_s;
+        }
+        est.update(meas, req, wref, ctl_dt);
+        let (z, pitch) = est.altitude_pitch();
+        if let Some(o) = self.observer.as_mut() {
+            est.predicted_speeds(wref);
+            o.update(wref, est.nominal(), z, pitch, ctl_dt);
+            self.sample.z_obs_m = o.z_m;
+            self.sample.pitch_obs_rad = o.pitch_rad;
+        }
+        for (rs, e) in self.sample.rotors.iter_mut().zip(&est.rotors) {
+            rs.height_est_m = e.height_m;
+            rs.est_saturated = e.saturated;
+            rs.current_ratio = e.current_ratio;
+        }
+        let s = &mut self.sample;
+        s.z_est_m = z;
+        s.pitch_est_rad = pitch;
+        if self.observer.is_none() {
+            s.z_obs_m = z;
+            s.pitch_obs_rad = pitch;
+        }
+        s.estimator_on = true;
+        let d = &mut self.est_rates;
+        if !d.started {
+            d.z_last = z;
+            d.pitch_last = pitch;
+            d.started = true;
+        }
+        let a = 1.0 - (-EST_DIFF_CUTOFF_RAD_S * ctl_dt).exp();
+        d.vz += a * ((z - d.z_last) / ctl_dt - d.vz);
+        d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
+        d.z_last = z;
+        d.pitch_last = pitch;
     }
 
     fn check_finite(&self) -> Result<()> {

@@ -56,6 +56,9 @@ pub struct WorldSpec {
     /// Current sensor noise, for every rotor.
     #[serde(default)]
     pub sensor: CurrentSensor,
+    /// The current-based estimator.
+    #[serde(default)]
+    pub estimator: crate::estimate::EstimatorSpec,
     /// Controllers.
     #[serde(default)]
     pub control: Control,
@@ -174,6 +177,9 @@ pub enum Feedback {
     /// The simulation's true state.
     #[default]
     Truth,
+    /// The current-based estimate (needs `estimator.enabled`); velocities by filtered
+    /// differentiation of the estimate.
+    Estimate,
 }
 
 /// Controller settings.
@@ -186,6 +192,11 @@ pub struct Control {
     /// Feedback source.
     #[serde(default)]
     pub feedback: Feedback,
+    /// With `feedback = "estimate"`, the time from which the loops close on the estimate; before
+    /// it (the take-off, when the rotors do not yet carry the weight that eq. (10) assumes) they
+    /// close on the truth, s.
+    #[serde(default = "d_switch")]
+    pub estimate_feedback_from_s: f64,
     /// Triple pole of the bench's altitude PID, rad/s (paper: 10).
     #[serde(default = "d_alt_pole")]
     pub altitude_pole_rad_s: f64,
@@ -195,6 +206,12 @@ pub struct Control {
     /// Cutoff of the disturbance observer on the altitude loop, rad/s; 0 turns it off.
     #[serde(default = "d_dob")]
     pub dob_cutoff_rad_s: f64,
+    /// Cutoff of a disturbance observer on the pitch loop, rad/s; 0 (the paper) turns it off.
+    #[serde(default)]
+    pub pitch_dob_cutoff_rad_s: f64,
+}
+fn d_switch() -> f64 {
+    5.0
 }
 fn d_alt_pole() -> f64 {
     BenchControlParams::default().altitude_pole_rad_s
@@ -213,6 +230,7 @@ impl Control {
             altitude_pole_rad_s: self.altitude_pole_rad_s,
             pitch_pole_rad_s: self.pitch_pole_rad_s,
             dob_cutoff_rad_s: self.dob_cutoff_rad_s,
+            pitch_dob_cutoff_rad_s: self.pitch_dob_cutoff_rad_s,
         }
     }
 }
@@ -221,9 +239,11 @@ impl Default for Control {
         Self {
             rate_hz: None,
             feedback: Feedback::Truth,
+            estimate_feedback_from_s: d_switch(),
             altitude_pole_rad_s: d_alt_pole(),
             pitch_pole_rad_s: d_pitch_pole(),
             dob_cutoff_rad_s: d_dob(),
+            pitch_dob_cutoff_rad_s: 0.0,
         }
     }
 }
@@ -274,6 +294,23 @@ pub fn schedule_value(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
         };
     }
     value
+}
+
+/// Second derivative of a schedule at `t_s` (of the smoothstep ramps; steps count as 0).
+pub fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
+    let mut value = initial;
+    for s in segments {
+        if t_s < s.t_s {
+            break;
+        }
+        let from = value;
+        if s.ramp_s > 0.0 && t_s < s.t_s + s.ramp_s {
+            let u = (t_s - s.t_s) / s.ramp_s;
+            return (s.value - from) * (6.0 - 12.0 * u) / (s.ramp_s * s.ramp_s);
+        }
+        value = s.value;
+    }
+    0.0
 }
 
 /// Steady-state windows.
@@ -382,6 +419,17 @@ impl World {
         pos("control.pitch_pole_rad_s", s.control.pitch_pole_rad_s)?;
         crate::model::non_negative(s.control.dob_cutoff_rad_s)
             .map_err(|m| self.invalid("control.dob_cutoff_rad_s", m))?;
+        crate::model::non_negative(s.control.pitch_dob_cutoff_rad_s)
+            .map_err(|m| self.invalid("control.pitch_dob_cutoff_rad_s", m))?;
+        s.estimator
+            .validate()
+            .map_err(|(k, m)| self.invalid(&format!("estimator.{k}"), m))?;
+        if s.control.feedback == Feedback::Estimate && !s.estimator.enabled {
+            return Err(self.invalid(
+                "control.feedback",
+                "\"estimate\" needs estimator.enabled = true",
+            ));
+        }
         crate::model::non_negative(s.sensor.noise_std_a)
             .map_err(|m| self.invalid("sensor.noise_std_a", m))?;
         crate::model::non_negative(s.sensor.ripple_a)

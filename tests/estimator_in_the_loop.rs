@@ -1,0 +1,168 @@
+//! The motor-current estimator inside the loop (paper 000, eqs. 10–16): its errors against the
+//! truth, Table II against the closed-form prediction, the identification of eq. (14), and the
+//! loops closed on the estimate.
+
+mod common;
+
+use dronecoil::run::{RunOptions, run};
+use dronecoil::sweep::{parse_group, run_sweep};
+
+#[test]
+fn noise_free_estimate_meets_the_papers_simulation_bounds() {
+    let (world, model) = common::load("bench_hover_pitch.toml", &[]);
+    assert!(world.spec.estimator.enabled);
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        ..Default::default()
+    };
+    let m = run(&world, &model, &opts).unwrap().metrics;
+    let z_err = m.z_est_max_abs_err_m.unwrap();
+    let p_err = m.pitch_est_max_abs_err_rad.unwrap();
+    assert!(z_err < 3e-3, "altitude estimate error {z_err} m");
+    assert!(p_err < 0.04, "pitch estimate error {p_err} rad");
+    assert_eq!(m.est_saturated_fraction, Some(0.0));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
+            .unwrap();
+    for k in [
+        "z_est_mean_err_m",
+        "z_est_max_abs_err_m",
+        "z_est_rmsd_m",
+        "pitch_est_mean_err_rad",
+        "pitch_est_max_abs_err_rad",
+        "pitch_est_rmsd_rad",
+        "est_saturated_fraction",
+    ] {
+        assert!(json[k].is_number(), "metrics.json lacks {k}");
+    }
+    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in [
+        "z_est_m",
+        "pitch_est_rad",
+        "rotor1_height_est_m",
+        "rotor1_est_saturated",
+        "rotor2_height_est_m",
+        "rotor2_est_saturated",
+    ] {
+        assert!(
+            header.split(',').any(|h| h == c),
+            "timeseries.csv lacks {c}"
+        );
+    }
+}
+
+/// The steady altitude error that inverting eq. (14) with nominal `Ca·s_a`, `Cb·s_b` gives when
+/// the truth is `Ca`, `Cb`: from `Ca·e^(−Cb·h/R) = s_a·Ca·e^(−s_b·Cb·ĥ/R)`,
+/// `ĥ − h = h·(1/s_b − 1) + R·ln(s_a)/(s_b·Cb)`, averaged over the two rotors (eq. 16).
+fn predicted_error_m(z: f64, s_a: f64, s_b: f64) -> f64 {
+    let r = 0.34;
+    [3.56, 2.97]
+        .iter()
+        .map(|cb| z * (1.0 / s_b - 1.0) + r * s_a.ln() / (s_b * cb))
+        .sum::<f64>()
+        / 2.0
+}
+
+#[test]
+fn table2_rows_match_the_closed_form_prediction() {
+    let groups = [parse_group(
+        "estimator.ca_scale:estimator.cb_scale=1:1,1.05:1.05,1.05:0.95,0.95:1.05,0.95:0.95",
+    )
+    .unwrap()];
+    let rows = run_sweep(&common::path("worlds/bench_table2.toml"), &groups, 0, false).unwrap();
+    assert_eq!(rows.len(), 5);
+    // The paper's Table II altitude errors, for the record: 2, −10, 23, −20, 12 mm.
+    for r in &rows {
+        assert!(r.error.is_none(), "{:?}", r.error);
+        let s_a: f64 = r.overrides[0].1.parse().unwrap();
+        let s_b: f64 = r.overrides[1].1.parse().unwrap();
+        let got = r.metrics["z_est_mean_err_m"];
+        let want = predicted_error_m(0.3, s_a, s_b);
+        assert!(
+            (got - want).abs() < 3e-3,
+            "Ca×{s_a}, Cb×{s_b}: steady error {:.2} mm, closed form {:.2} mm",
+            got * 1e3,
+            want * 1e3
+        );
+    }
+}
+
+#[test]
+fn identify_recovers_ca_and_cb_from_noisy_currents() {
+    let (world, model) = common::load("bench_identify.toml", &[]);
+    assert!(world.spec.sensor.noise_std_a > 0.0);
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        ..Default::default()
+    };
+    let out = run(&world, &model, &opts).unwrap();
+    assert!(out.error.is_none());
+    // Out of ground effect the estimate saturates and is flagged — never NaN.
+    assert!(out.metrics.est_saturated_fraction.unwrap() > 0.1);
+    let csv = dir.path().join("timeseries.csv");
+    assert!(
+        !std::fs::read_to_string(&csv)
+            .unwrap()
+            .to_lowercase()
+            .contains("nan")
+    );
+    for (rotor, ca, cb) in [(1, 3.11, 3.56), (2, 2.20, 2.97)] {
+        let pts = dronecoil::identify::read_points(&csv, rotor, 5.0).unwrap();
+        let fit = dronecoil::identify::fit(&pts, 0.34).unwrap();
+        assert!(
+            (fit.ca / ca - 1.0).abs() < 0.02,
+            "rotor {rotor}: Ca {} vs {ca}",
+            fit.ca
+        );
+        assert!(
+            (fit.cb / cb - 1.0).abs() < 0.02,
+            "rotor {rotor}: Cb {} vs {cb}",
+            fit.cb
+        );
+        assert!(fit.ca_std_err > 0.0 && fit.ca_std_err < 0.05);
+    }
+}
+
+#[test]
+fn loops_closed_on_the_estimate_stay_stable() {
+    let (world, model) = common::load(
+        "bench_hover_pitch.toml",
+        &[("control.feedback", "\"estimate\"")],
+    );
+    let m = run(&world, &model, &RunOptions::default()).unwrap().metrics;
+    let z_err = m.z_track_max_abs_err_m.unwrap();
+    assert!(z_err < 10e-3, "z leaves ±10 mm: {z_err} m");
+    assert!(m.pitch_track_max_abs_err_rad.unwrap() < 0.05);
+    assert!(!m.nonfinite_seen);
+}
+
+#[test]
+fn a_failed_run_is_a_row_not_a_lost_sweep() {
+    let groups = [
+        parse_group("dt_s=0.001,0.5").unwrap(),
+        parse_group("duration_s=0.2").unwrap(),
+    ];
+    let rows = run_sweep(
+        &common::path("worlds/bench_pad_offset.toml"),
+        &groups,
+        2,
+        false,
+    )
+    .unwrap();
+    assert_eq!(rows.len(), 2);
+    assert!(rows[0].error.is_none());
+    assert!(rows[1].error.as_deref().unwrap().contains("dt_s"));
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("sweep.csv");
+    dronecoil::sweep::write_csv(&p, &rows).unwrap();
+    let text = std::fs::read_to_string(&p).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert!(
+        header.contains(&"dt_s") && header.contains(&"duration_s") && header.contains(&"error")
+    );
+    assert!(header.contains(&"z_track_rmse_m"));
+    assert_eq!(text.lines().count(), 3);
+}
