@@ -1,0 +1,98 @@
+//! The simulation loop allocates nothing per step of its own: a counting global allocator sees,
+//! across a thousand steps of the bench world with the estimator and the observer on, exactly the
+//! allocations of rapier's pipeline step on the same multibody alone (rapier 0.36 rebuilds the
+//! multibody's LU factorisations every step — 8 small allocations for the bench).
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations of 1000 rapier steps of the bench's (lumped) multibody alone.
+fn rapier_alone(model: &dronecoil::model::Model) -> usize {
+    use rapier3d::prelude::*;
+    use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::new(0.0, 0.0, -9.81);
+    w.integration_parameters.num_solver_iterations = 1;
+    w.integration_parameters.max_ccd_substeps = 0;
+    w.colliders
+        .insert(ColliderBuilder::cuboid(3.0, 3.0, 0.05).translation(Vector::new(0.0, 0.0, -0.05)));
+    let options = UrdfLoaderOptions {
+        make_roots_fixed: true,
+        rigid_body_blueprint: RigidBodyBuilder::dynamic().can_sleep(false),
+        ..Default::default()
+    };
+    let robot = UrdfRobot::from_robot(&model.lumped, options, std::path::Path::new("."));
+    let h = robot.insert_using_multibody_joints(
+        &mut w.bodies,
+        &mut w.colliders,
+        &mut w.multibody_joints,
+        UrdfMultibodyOptions::DISABLE_SELF_CONTACTS,
+    );
+    let step = |w: &mut PhysicsWorld| {
+        for l in &h.links {
+            let b = &mut w.bodies[l.body];
+            b.reset_forces(false);
+            b.add_force(Vector::new(0.0, 0.0, b.mass() * 9.81), true);
+        }
+        w.step();
+    };
+    for _ in 0..200 {
+        step(&mut w);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..1000 {
+        step(&mut w);
+    }
+    ALLOCATIONS.load(Ordering::Relaxed) - before
+}
+
+#[test]
+fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
+    for feedback in ["\"truth\"", "\"estimate\""] {
+        let (world, model) = common::load(
+            "bench_hover_pitch.toml",
+            &[
+                ("control.feedback", feedback),
+                ("sensor.noise_std_a", "0.1"),
+            ],
+        );
+        let mut sim = dronecoil::sim::Simulation::new(&world, &model).unwrap();
+        // Past the take-off and the switch to the estimate (5 s).
+        while sim.time_s() < 6.0 {
+            sim.step().unwrap();
+        }
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        for _ in 0..1000 {
+            sim.step().unwrap();
+        }
+        let ours = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let rapier = rapier_alone(&model);
+        assert_eq!(
+            ours, rapier,
+            "{feedback}: {ours} allocations in 1000 steps, rapier alone makes {rapier}"
+        );
+    }
+}
