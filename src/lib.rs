@@ -18,10 +18,13 @@
 
 pub mod aero;
 pub mod battery;
+pub mod coil;
 pub mod control;
 pub mod error;
 pub mod estimate;
 pub mod identify;
+pub mod inductance;
+pub mod link;
 pub mod lump;
 pub mod model;
 pub mod motor;
@@ -35,5 +38,6 @@ pub mod sweep;
 pub mod toml_util;
 pub mod vehicle;
 pub mod world;
+pub mod wpt;
 
 pub use error::{Error, Result};

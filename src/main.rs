@@ -79,6 +79,23 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// k, M and η_max of the world's first transmitter and its receiver over a range of gaps.
+    Coupling {
+        /// A world with `[coil]`.
+        world: PathBuf,
+        /// Gaps between the mid-planes, m.
+        #[arg(long, value_name = "A:B:STEP", default_value = "0.05:0.2:0.01")]
+        gap: String,
+        /// Lateral offset along the transmitter's x axis, m.
+        #[arg(long, default_value_t = 0.0)]
+        offset_m: f64,
+        /// Tilt of the receiver about its y axis, rad.
+        #[arg(long, default_value_t = 0.0)]
+        tilt_rad: f64,
+        /// Print CSV.
+        #[arg(long)]
+        csv: bool,
+    },
     /// Hover power, endurance and the best-endurance battery of a vehicle (paper 001).
     Sizing {
         /// Vehicle file(s) from models/vehicles/ (several with --table).
@@ -97,6 +114,94 @@ enum Command {
         #[arg(long)]
         table: bool,
     },
+}
+
+fn coupling(
+    world: &std::path::Path,
+    gap: &str,
+    offset_m: f64,
+    tilt_rad: f64,
+    csv: bool,
+) -> anyhow::Result<()> {
+    use dronecoil::coil::{Coil, mutual, pose};
+    use dronecoil::wpt;
+    let w = World::load(world)?;
+    let spec = w
+        .spec
+        .coil
+        .as_ref()
+        .with_context(|| format!("{}: the world has no [coil]", world.display()))?;
+    let t = spec
+        .transmitter
+        .first()
+        .with_context(|| format!("{}: no [[coil.transmitter]]", world.display()))?;
+    let dir = world.parent().unwrap_or_else(|| std::path::Path::new("."));
+    let tx = Coil::load(&dir.join(&t.file))?;
+    let rx = Coil::load(&dir.join(&spec.receiver.file))?;
+    anyhow::ensure!(
+        offset_m.is_finite() && tilt_rad.is_finite(),
+        "offset and tilt must be finite"
+    );
+    let (a, b, step) = parse_range(gap)?;
+    let (q1, q2) = (tx.quality(), rx.quality());
+    let l12 = (tx.inductance_h * rx.inductance_h).sqrt();
+    if csv {
+        println!(
+            "gap_m,offset_m,tilt_rad,mutual_h,k,eta_max,optimal_load_ohm,eta_at_load,p_load_w"
+        );
+    } else {
+        println!(
+            "{} ↔ {}: L1 = {:.2} µH, L2 = {:.2} µH, Q1 = {:.1}, Q2 = {:.1}, f = {:.0} Hz, load {} Ω, {} V",
+            tx.spec.name,
+            rx.spec.name,
+            tx.inductance_h * 1e6,
+            rx.inductance_h * 1e6,
+            q1,
+            q2,
+            rx.omega_rad_s / std::f64::consts::TAU,
+            spec.receiver.load_ohm,
+            t.drive_voltage_v
+        );
+        println!(
+            "  {:>7} {:>10} {:>8} {:>9} {:>10} {:>9} {:>9}",
+            "gap m", "M µH", "k", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
+        );
+    }
+    let mut g = a;
+    while g <= b + 1e-9 {
+        let m = mutual(&tx, &rx, &pose(g, offset_m, tilt_rad));
+        let k = m / l12;
+        let p = wpt::solve(
+            &[wpt::Drive {
+                mutual_h: m,
+                voltage_v: t.drive_voltage_v,
+                r1_ohm: tx.spec.resistance_ohm,
+            }],
+            rx.omega_rad_s,
+            rx.spec.resistance_ohm,
+            spec.receiver.load_ohm,
+        );
+        let (em, ro) = (
+            wpt::eta_max(k, q1, q2),
+            wpt::optimal_load(rx.spec.resistance_ohm, k, q1, q2),
+        );
+        if csv {
+            println!(
+                "{g:.4},{offset_m},{tilt_rad},{m:.6e},{k:.6},{em:.6},{ro:.5},{:.6},{:.4}",
+                p.efficiency, p.load_w
+            );
+        } else {
+            println!(
+                "  {g:>7.3} {:>10.4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
+                m * 1e6,
+                em * 100.0,
+                p.efficiency * 100.0,
+                p.load_w
+            );
+        }
+        g += step;
+    }
+    Ok(())
 }
 
 fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {
@@ -400,6 +505,13 @@ fn real_main() -> anyhow::Result<()> {
                 println!("  RMS residual of I/I∞ = {:.5}", fit.rms_residual);
             }
         }
+        Command::Coupling {
+            world,
+            gap,
+            offset_m,
+            tilt_rad,
+            csv,
+        } => coupling(&world, &gap, offset_m, tilt_rad, csv)?,
         Command::Check { world } => {
             let (w, m) = load(&world, &[])?;
             // Building the simulation checks names and the rapier model as well.

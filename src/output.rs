@@ -14,15 +14,18 @@ use std::path::{Path, PathBuf};
 pub struct CsvWriter {
     out: BufWriter<File>,
     path: PathBuf,
+    link: bool,
 }
 
 impl CsvWriter {
-    /// Creates the file and writes the header for `rotors` rotors.
-    pub fn create(path: &Path, rotors: usize) -> Result<Self> {
+    /// Creates the file and writes the header for `rotors` rotors (and the link's columns when
+    /// `link`).
+    pub fn create(path: &Path, rotors: usize, link: bool) -> Result<Self> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let mut w = Self {
             out: BufWriter::with_capacity(1 << 16, file),
             path: path.to_path_buf(),
+            link,
         };
         let mut header = String::from(
             "t_s,z_m,z_ref_m,pitch_rad,pitch_ref_rad,z_est_m,pitch_est_rad,z_obs_m,pitch_obs_rad",
@@ -44,6 +47,9 @@ impl CsvWriter {
             ] {
                 header.push_str(&format!(",rotor{i}_{c}"));
             }
+        }
+        if link {
+            header.push_str(",k,mutual_h,gap_m,eta,p_received_w,p_input_w,pads_energised");
         }
         header.push('\n');
         w.out
@@ -87,6 +93,20 @@ impl CsvWriter {
                     u8::from(r.est_saturated)
                 )?;
             }
+            if self.link {
+                let l = s.link.unwrap_or_default();
+                write!(
+                    o,
+                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{}",
+                    l.k,
+                    l.mutual_h,
+                    l.gap_m,
+                    l.power.efficiency,
+                    l.power.load_w,
+                    l.power.input_w,
+                    l.energised
+                )?;
+            }
             o.write_all(b"\n")
         })();
         r.map_err(|e| Error::io(&self.path, e))
@@ -114,6 +134,41 @@ pub struct MetricsAccumulator {
     est: ErrStats,
     est_pitch: ErrStats,
     est_saturated: u64,
+    link: LinkStats,
+}
+
+/// Link statistics over the steady windows, and energy over the whole run.
+#[derive(Debug, Clone, Copy)]
+struct LinkStats {
+    on: bool,
+    n: u64,
+    k_min: f64,
+    k_max: f64,
+    k_sum: f64,
+    eta_min: f64,
+    eta_max: f64,
+    energy_steady_j: f64,
+    energy_total_j: f64,
+    last_t: f64,
+    exact: u64,
+}
+
+impl Default for LinkStats {
+    fn default() -> Self {
+        Self {
+            on: false,
+            n: 0,
+            k_min: f64::INFINITY,
+            k_max: f64::NEG_INFINITY,
+            k_sum: 0.0,
+            eta_min: f64::INFINITY,
+            eta_max: f64::NEG_INFINITY,
+            energy_steady_j: 0.0,
+            energy_total_j: 0.0,
+            last_t: f64::NAN,
+            exact: 0,
+        }
+    }
 }
 
 /// Signed-error statistics: mean, max |e|, RMS.
@@ -159,6 +214,7 @@ impl MetricsAccumulator {
             est: ErrStats::default(),
             est_pitch: ErrStats::default(),
             est_saturated: 0,
+            link: LinkStats::default(),
         }
     }
 
@@ -169,6 +225,16 @@ impl MetricsAccumulator {
             self.nonfinite = true;
         }
         let mut inside = false;
+        let dt = if self.link.last_t.is_finite() {
+            s.t_s - self.link.last_t
+        } else {
+            0.0
+        };
+        self.link.last_t = s.t_s;
+        if let Some(l) = &s.link {
+            self.link.on = true;
+            self.link.energy_total_j += l.power.load_w * dt;
+        }
         for (k, w) in self.windows.iter().enumerate() {
             if s.t_s >= w[0] && s.t_s <= w[1] {
                 inside = true;
@@ -187,6 +253,17 @@ impl MetricsAccumulator {
             self.pitch_sq += ep * ep;
             self.z_max = self.z_max.max(ez.abs());
             self.pitch_max = self.pitch_max.max(ep.abs());
+            if let Some(l) = &s.link {
+                let st = &mut self.link;
+                st.n += 1;
+                st.k_min = st.k_min.min(l.k);
+                st.k_max = st.k_max.max(l.k);
+                st.k_sum += l.k;
+                st.eta_min = st.eta_min.min(l.power.efficiency);
+                st.eta_max = st.eta_max.max(l.power.efficiency);
+                st.energy_steady_j += l.power.load_w * dt;
+                st.exact += u64::from(l.exact);
+            }
             if s.estimator_on {
                 self.est.add(s.z_est_m - s.z_m);
                 self.est_pitch.add(s.pitch_est_rad - s.pitch_rad);
@@ -243,6 +320,15 @@ impl MetricsAccumulator {
             pitch_est_rmsd_rad: self.est_pitch.rms(),
             est_saturated_fraction: (self.est.n > 0)
                 .then(|| self.est_saturated as f64 / self.est.n as f64),
+            k_min: (self.link.n > 0).then_some(self.link.k_min),
+            k_max: (self.link.n > 0).then_some(self.link.k_max),
+            k_mean: (self.link.n > 0).then(|| self.link.k_sum / self.link.n as f64),
+            eta_min: (self.link.n > 0).then_some(self.link.eta_min),
+            eta_max: (self.link.n > 0).then_some(self.link.eta_max),
+            energy_received_j: self.link.on.then_some(self.link.energy_steady_j),
+            energy_received_total_j: self.link.on.then_some(self.link.energy_total_j),
+            link_exact_fraction: (self.link.n > 0)
+                .then(|| self.link.exact as f64 / self.link.n as f64),
             rotor_current_means: per_rotor,
         }
     }
@@ -314,6 +400,22 @@ pub struct Metrics {
     pub pitch_est_rmsd_rad: Option<f64>,
     /// Fraction of steady samples with a saturated rotor estimate.
     pub est_saturated_fraction: Option<f64>,
+    /// Smallest coupling coefficient over the steady windows.
+    pub k_min: Option<f64>,
+    /// Largest coupling coefficient over the steady windows.
+    pub k_max: Option<f64>,
+    /// Mean coupling coefficient over the steady windows.
+    pub k_mean: Option<f64>,
+    /// Lowest link efficiency over the steady windows.
+    pub eta_min: Option<f64>,
+    /// Highest link efficiency over the steady windows.
+    pub eta_max: Option<f64>,
+    /// Energy into the receiver's load over the steady windows, J.
+    pub energy_received_j: Option<f64>,
+    /// Energy into the receiver's load over the whole run, J.
+    pub energy_received_total_j: Option<f64>,
+    /// Fraction of steady samples whose pose was outside the table (exact integral used).
+    pub link_exact_fraction: Option<f64>,
     /// `rotor{i}_current_mean_a`: the mean true current in each steady window, A.
     #[serde(flatten)]
     pub rotor_current_means: BTreeMap<String, Vec<Option<f64>>>,
@@ -371,6 +473,23 @@ impl Metrics {
                 f(self.pitch_est_mean_err_rad, 1e3, "mrad"),
                 f(self.pitch_est_max_abs_err_rad, 1e3, "mrad")
             ));
+        }
+        if let (Some(kmin), Some(kmax)) = (self.k_min, self.k_max) {
+            s.push_str(&format!(
+                "  coupling k       {:>14}   ({kmin:.4} – {kmax:.4})\n",
+                format!("{:.4} mean", self.k_mean.unwrap_or(f64::NAN))
+            ));
+            s.push_str(&format!(
+                "  efficiency       {:>14}\n",
+                format!(
+                    "{:.2} – {:.2} %",
+                    100.0 * self.eta_min.unwrap_or(f64::NAN),
+                    100.0 * self.eta_max.unwrap_or(f64::NAN)
+                )
+            ));
+        }
+        if let Some(e) = self.energy_received_total_j {
+            s.push_str(&format!("  energy received  {:>12.1} J\n", e));
         }
         for (k, v) in &self.rotor_current_means {
             let vals: Vec<String> = v

@@ -8,7 +8,9 @@
 //! - time series, one plot each with named lines: `signals/z_m` (z, z_ref),
 //!   `signals/pitch_rad` (pitch, pitch_ref), and per quantity one line per rotor:
 //!   `signals/current_a` (true and measured), `signals/thrust_n`, `signals/ge_factor`,
-//!   `signals/rotor_height_m`, `signals/omega_rad_s`.
+//!   `signals/rotor_height_m`, `signals/omega_rad_s`;
+//! - with coils: `world/coils/<pad>` and `world/vehicle/<link>/receiver_coil` as line strips,
+//!   `signals/coupling_k`, `signals/efficiency`, `signals/power_w` (received, input).
 //!
 //! rerun uses its own glam; everything crosses here as plain `f32` arrays.
 
@@ -26,6 +28,7 @@ pub struct Recorder {
     body_paths: Vec<String>,
     arrow_paths: Vec<String>,
     scratch: Vec<f64>,
+    estimator: bool,
 }
 
 fn rec_err(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -120,6 +123,56 @@ impl Recorder {
             }
             body_paths.push(entity);
         }
+        // Coils: each pad's windings in the world, the receiver's under the body it rides on.
+        if let Some(link) = sim.link() {
+            let strips = |coil: &crate::coil::Coil,
+                          pose: &rapier3d::na::Isometry3<f64>|
+             -> Vec<Vec<[f32; 3]>> {
+                coil.turn_polylines(96)
+                    .into_iter()
+                    .map(|turn| {
+                        let mut v: Vec<[f32; 3]> = turn
+                            .iter()
+                            .map(|p| {
+                                let q = pose * p;
+                                [q.x as f32, q.y as f32, q.z as f32]
+                            })
+                            .collect();
+                        v.push(v[0]);
+                        v
+                    })
+                    .collect()
+            };
+            for pad in &link.pads {
+                e(rec.log_static(
+                    format!("world/coils/{}", pad.name),
+                    &rerun::LineStrips3D::new(strips(&pad.coil, &pad.world_from_pad))
+                        .with_colors([rerun::Color::from_rgb(240, 120, 30)]),
+                ))?;
+            }
+            if let Some((body, pose)) = sim.receiver_mount()
+                && let Some(b) = sim.bodies().iter().position(|b| b.handle == body)
+            {
+                e(rec.log_static(
+                    format!("{}/receiver_coil", body_paths[b]),
+                    &rerun::LineStrips3D::new(strips(&link.receiver, &pose))
+                        .with_colors([rerun::Color::from_rgb(40, 200, 120)]),
+                ))?;
+            }
+            e(rec.log_static(
+                "signals/power_w",
+                &rerun::SeriesLines::new().with_names(["received", "input"]),
+            ))?;
+        }
+        let estimator = sim.estimator_enabled();
+        let named = |names: &[&str], with_estimate: bool| -> Vec<String> {
+            let n = if with_estimate {
+                names.len()
+            } else {
+                names.len() - 1
+            };
+            names[..n].iter().map(|s| s.to_string()).collect()
+        };
         let n = sim.sample().rotors.len();
         let arrow_paths = (1..=n).map(|i| format!("world/thrust/rotor{i}")).collect();
         let per_rotor = |suffix: &str| -> Vec<String> {
@@ -128,17 +181,19 @@ impl Recorder {
         let mut currents = per_rotor("");
         currents.extend(per_rotor(" measured"));
         let series: [(&str, Vec<String>); 7] = [
-            ("signals/z_m", vec!["z".into(), "z_ref".into()]),
+            ("signals/z_m", named(&["z", "z_ref", "z_est"], estimator)),
             (
                 "signals/pitch_rad",
-                vec!["pitch".into(), "pitch_ref".into()],
+                named(&["pitch", "pitch_ref", "pitch_est"], estimator),
             ),
             ("signals/current_a", currents),
             ("signals/thrust_n", per_rotor("")),
             ("signals/ge_factor", per_rotor("")),
             ("signals/rotor_height_m", {
                 let mut v = per_rotor("");
-                v.extend(per_rotor(" estimated"));
+                if estimator {
+                    v.extend(per_rotor(" estimated"));
+                }
                 v
             }),
             ("signals/omega_rad_s", per_rotor("")),
@@ -152,6 +207,7 @@ impl Recorder {
             body_paths,
             arrow_paths,
             scratch: Vec::with_capacity(2 * n),
+            estimator,
         })
     }
 
@@ -179,13 +235,18 @@ impl Recorder {
                 ),
             ))?;
         }
+        let k = if self.estimator { 3 } else { 2 };
         e(rec.log(
             "signals/z_m",
-            &rerun::Scalars::new([s.z_m, s.z_ref_m, s.z_est_m]),
+            &rerun::Scalars::new([s.z_m, s.z_ref_m, s.z_est_m].into_iter().take(k)),
         ))?;
         e(rec.log(
             "signals/pitch_rad",
-            &rerun::Scalars::new([s.pitch_rad, s.pitch_ref_rad, s.pitch_est_rad]),
+            &rerun::Scalars::new(
+                [s.pitch_rad, s.pitch_ref_rad, s.pitch_est_rad]
+                    .into_iter()
+                    .take(k),
+            ),
         ))?;
         for (r, arrow) in s.rotors.iter().zip(&self.arrow_paths) {
             let v = r
@@ -207,9 +268,22 @@ impl Recorder {
         e(per_rotor("signals/thrust_n", &|r| r.thrust_n))?;
         e(per_rotor("signals/ge_factor", &|r| r.ge_factor))?;
         e(per_rotor("signals/omega_rad_s", &|r| r.omega_rad_s))?;
+        if let Some(l) = &s.link {
+            e(rec.log("signals/coupling_k", &rerun::Scalars::single(l.k)))?;
+            e(rec.log(
+                "signals/efficiency",
+                &rerun::Scalars::single(l.power.efficiency),
+            ))?;
+            e(rec.log(
+                "signals/power_w",
+                &rerun::Scalars::new([l.power.load_w, l.power.input_w]),
+            ))?;
+        }
         buf.clear();
         buf.extend(s.rotors.iter().map(|r| r.height_m));
-        buf.extend(s.rotors.iter().map(|r| r.height_est_m));
+        if self.estimator {
+            buf.extend(s.rotors.iter().map(|r| r.height_est_m));
+        }
         e(rec.log(
             "signals/rotor_height_m",
             &rerun::Scalars::new(buf.iter().copied()),

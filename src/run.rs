@@ -39,7 +39,11 @@ pub fn run(world: &World, model: &Model, opts: &RunOptions) -> Result<RunOutcome
     let mut csv = match &opts.out_dir {
         Some(dir) => {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-            Some(CsvWriter::create(&dir.join("timeseries.csv"), n_rotors)?)
+            Some(CsvWriter::create(
+                &dir.join("timeseries.csv"),
+                n_rotors,
+                sim.sample().link.is_some(),
+            )?)
         }
         None => None,
     };

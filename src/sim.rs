@@ -91,6 +91,8 @@ pub struct Sample {
     pub pitch_obs_rad: f64,
     /// Per rotor, numbered from 1 in the model's order.
     pub rotors: Vec<RotorSample>,
+    /// The inductive link (held between coupling evaluations), when the world has coils.
+    pub link: Option<crate::link::LinkSample>,
 }
 
 struct Rotor {
@@ -181,7 +183,30 @@ pub struct Simulation {
     estimate_feedback_from_s: f64,
     est_rates: EstimateRates,
     scratch: [Vec<f64>; 3],
+    link: Option<LinkRuntime>,
     sample: Sample,
+}
+
+/// The inductive link with the body its receiver rides on.
+struct LinkRuntime {
+    link: crate::link::Link,
+    body: RigidBodyHandle,
+    body_from_receiver: rapier3d::na::Isometry3<f64>,
+}
+
+fn iso64(p: &Pose) -> rapier3d::na::Isometry3<f64> {
+    use rapier3d::na::{Quaternion, Translation3, UnitQuaternion};
+    let q = p.rotation;
+    rapier3d::na::Isometry3::from_parts(
+        Translation3::new(
+            p.translation.x as f64,
+            p.translation.y as f64,
+            p.translation.z as f64,
+        ),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+        )),
+    )
 }
 
 /// Filtered derivatives of the estimate, for closing the loops on it.
@@ -252,6 +277,51 @@ impl Simulation {
                 half_extents_m: he,
                 yaw_rad: p.yaw_rad,
             });
+        }
+
+        // Transmitter pads: the link, and a housing collider around each pad's windings.
+        let world_dir = world
+            .path
+            .parent()
+            .unwrap_or_else(|| std::path::Path::new("."));
+        let link = match &spec.coil {
+            Some(ls) => Some(crate::link::Link::build(
+                ls,
+                world_dir,
+                spec.dt_s,
+                &|f, m| world.invalid(f, m),
+            )?),
+            None => None,
+        };
+        if let Some(l) = &link {
+            for pad in &l.pads {
+                let t = pad.world_from_pad.translation.vector;
+                let r = pad.coil.outer_radius_m() + 0.01;
+                let half = pad.housing_thickness_m / 2.0;
+                let yaw = pad.world_from_pad.rotation.euler_angles().2;
+                // parry's cylinders stand along y: turn them onto z.
+                let rot = rapier3d::na::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
+                    * rapier3d::na::UnitQuaternion::from_euler_angles(
+                        std::f64::consts::FRAC_PI_2,
+                        0.0,
+                        0.0,
+                    );
+                let (axis, angle) = rot
+                    .axis_angle()
+                    .map_or((rapier3d::na::Vector3::x_axis(), 0.0), |(a, g)| (a, g));
+                physics.colliders.insert(
+                    ColliderBuilder::cylinder(half as Real, r as Real)
+                        .position(Pose::new(
+                            Vector::new(t.x as Real, t.y as Real, t.z as Real),
+                            Vector::new(
+                                (axis.x * angle) as Real,
+                                (axis.y * angle) as Real,
+                                (axis.z * angle) as Real,
+                            ),
+                        ))
+                        .collision_groups(world_groups),
+                );
+            }
         }
 
         // The vehicle, as multibody joints.
@@ -465,6 +535,22 @@ impl Simulation {
                     world.spec.gravity_m_s2,
                 )
             });
+        let link = match link {
+            Some(l) => {
+                let body = body_of(&l.receiver_link)?;
+                let link_in_body = model
+                    .frames
+                    .get(&l.receiver_link)
+                    .map(|(_, p)| *p)
+                    .unwrap_or_else(rapier3d::na::Isometry3::identity);
+                Some(LinkRuntime {
+                    body_from_receiver: link_in_body * l.link_from_receiver,
+                    link: l,
+                    body,
+                })
+            }
+            None => None,
+        };
         let n = rotors.len();
         let mut sim = Self {
             physics,
@@ -491,6 +577,7 @@ impl Simulation {
             estimate_feedback_from_s: world.spec.control.estimate_feedback_from_s,
             est_rates: EstimateRates::default(),
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            link,
             sample: Sample {
                 rotors: vec![RotorSample::default(); n],
                 ..Default::default()
@@ -498,6 +585,7 @@ impl Simulation {
         };
         sim.spin_up();
         sim.sense();
+        sim.couple();
         Ok(sim)
     }
 
@@ -734,7 +822,36 @@ impl Simulation {
         self.step_index += 1;
         self.check_finite()?;
         self.sense();
+        if self
+            .step_index
+            .is_multiple_of(self.link.as_ref().map_or(1, |l| l.link.every_steps))
+        {
+            self.couple();
+        }
         Ok(())
+    }
+
+    /// Evaluates the inductive link at the receiver's current pose.
+    fn couple(&mut self) {
+        let Some(l) = self.link.as_mut() else { return };
+        let world_from_receiver =
+            iso64(self.physics.bodies[l.body].position()) * l.body_from_receiver;
+        self.sample.link = Some(l.link.evaluate(&world_from_receiver));
+    }
+
+    /// Whether the current-based estimator runs.
+    pub fn estimator_enabled(&self) -> bool {
+        self.estimator.is_some()
+    }
+
+    /// The inductive link, when the world has coils.
+    pub fn link(&self) -> Option<&crate::link::Link> {
+        self.link.as_ref().map(|l| &l.link)
+    }
+
+    /// The receiver's body and its pose in that body.
+    pub fn receiver_mount(&self) -> Option<(RigidBodyHandle, rapier3d::na::Isometry3<f64>)> {
+        self.link.as_ref().map(|l| (l.body, l.body_from_receiver))
     }
 
     /// Runs the estimator on the measured currents and the last commands, and the

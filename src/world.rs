@@ -59,6 +59,9 @@ pub struct WorldSpec {
     /// The current-based estimator.
     #[serde(default)]
     pub estimator: crate::estimate::EstimatorSpec,
+    /// Transmitter pads and the receiver coil.
+    #[serde(default)]
+    pub coil: Option<crate::link::LinkSpec>,
     /// Controllers.
     #[serde(default)]
     pub control: Control,

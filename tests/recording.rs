@@ -50,3 +50,30 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
         );
     }
 }
+
+#[test]
+fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
+    let (world, model) = common::load(
+        "bench_ipt.toml",
+        &[("duration_s", "0.5"), ("coil.table.enabled", "false")],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("ipt.rrd");
+    let opts = RunOptions {
+        record: Some(rrd.clone()),
+        ..Default::default()
+    };
+    run(&world, &model, &opts).unwrap();
+    let counts = dronecoil::record::entity_row_counts(&rrd).unwrap();
+    let logged = 500 / 20 + 1;
+    for e in [
+        "/signals/coupling_k",
+        "/signals/efficiency",
+        "/signals/power_w",
+    ] {
+        assert_eq!(counts.get(e).copied(), Some(logged), "{e}: {counts:?}");
+    }
+    for e in ["/world/coils/pad", "/world/vehicle/beam/receiver_coil"] {
+        assert!(counts.contains_key(e), "{e} missing: {counts:?}");
+    }
+}

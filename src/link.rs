@@ -1,0 +1,318 @@
+//! The inductive link inside the simulation: the world's transmitter pads (`[[coil.transmitter]]`)
+//! and the receiver attached to a model link (`[coil.receiver]`). At the coupling rate the
+//! receiver's pose relative to every pad gives M (from the start-up table where the pose is in
+//! it, else the exact integral), k, and the link's powers by [`crate::wpt::solve`]; the values
+//! are held in between. Pads couple — are energised — when their k reaches `k_on`.
+
+use crate::coil::{Axis, Coil, MutualTable, table_coordinates};
+use crate::error::{Error, Result};
+use crate::wpt::{self, Drive, LinkPower};
+use rapier3d::na::{Isometry3, Translation3, UnitQuaternion};
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// `[coil]` of a world file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkSpec {
+    /// Coupling evaluations per second (default: 100 Hz).
+    #[serde(default = "d_rate")]
+    pub coupling_rate_hz: f64,
+    /// A pad is energised when its k is at least this.
+    #[serde(default = "d_k_on")]
+    pub k_on: f64,
+    /// The receiver.
+    pub receiver: ReceiverSpec,
+    /// The transmitter pads.
+    #[serde(default)]
+    pub transmitter: Vec<TransmitterSpec>,
+    /// The pose table.
+    #[serde(default)]
+    pub table: TableSpec,
+}
+fn d_rate() -> f64 {
+    100.0
+}
+fn d_k_on() -> f64 {
+    0.02
+}
+
+/// `[coil.receiver]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReceiverSpec {
+    /// Coil file, relative to the world file.
+    pub file: PathBuf,
+    /// The model link it is mounted on.
+    pub link: String,
+    /// Its centre in the link frame, m.
+    #[serde(default)]
+    pub offset_m: [f64; 3],
+    /// Its orientation in the link frame (URDF roll-pitch-yaw), rad.
+    #[serde(default)]
+    pub rpy_rad: [f64; 3],
+    /// Load resistance, Ω.
+    pub load_ohm: f64,
+}
+
+/// `[[coil.transmitter]]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransmitterSpec {
+    /// Name.
+    pub name: String,
+    /// Coil file, relative to the world file.
+    pub file: PathBuf,
+    /// Centre of the coil's mid-plane in the world, m.
+    pub center_m: [f64; 3],
+    /// Rotation about world z, rad (pads lie flat).
+    #[serde(default)]
+    pub yaw_rad: f64,
+    /// Source voltage (RMS), V.
+    pub drive_voltage_v: f64,
+    /// Thickness of the housing collider around the windings, m.
+    #[serde(default = "d_housing")]
+    pub housing_thickness_m: f64,
+}
+fn d_housing() -> f64 {
+    0.02
+}
+
+/// `[coil.table]`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableSpec {
+    /// Build and use the table.
+    #[serde(default = "d_true")]
+    pub enabled: bool,
+    /// Gap axis, m.
+    #[serde(default = "d_gap")]
+    pub gap_m: Axis,
+    /// Offset axis, m.
+    #[serde(default = "d_offset")]
+    pub offset_m: Axis,
+    /// Tilt axis, rad.
+    #[serde(default = "d_tilt")]
+    pub tilt_rad: Axis,
+}
+fn d_true() -> bool {
+    true
+}
+fn d_gap() -> Axis {
+    Axis {
+        start: 0.03,
+        end: 0.30,
+        step: 0.01,
+    }
+}
+fn d_offset() -> Axis {
+    Axis {
+        start: 0.0,
+        end: 0.20,
+        step: 0.02,
+    }
+}
+fn d_tilt() -> Axis {
+    Axis {
+        start: -0.20,
+        end: 0.20,
+        step: 0.05,
+    }
+}
+impl Default for TableSpec {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            gap_m: d_gap(),
+            offset_m: d_offset(),
+            tilt_rad: d_tilt(),
+        }
+    }
+}
+
+/// A pad at run time.
+#[derive(Debug, Clone)]
+pub struct Pad {
+    /// Name.
+    pub name: String,
+    /// Its coil.
+    pub coil: Arc<Coil>,
+    /// `world_from_pad`.
+    pub world_from_pad: Isometry3<f64>,
+    /// Source voltage, V.
+    pub voltage_v: f64,
+    /// Housing thickness, m.
+    pub housing_thickness_m: f64,
+    table: Option<Arc<MutualTable>>,
+}
+
+/// The state of the link at one coupling evaluation.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct LinkSample {
+    /// Largest coupling coefficient over the pads.
+    pub k: f64,
+    /// Mutual inductance to the best-coupled pad, H.
+    pub mutual_h: f64,
+    /// Gap to the best-coupled pad (receiver centre above its mid-plane), m.
+    pub gap_m: f64,
+    /// Powers.
+    pub power: LinkPower,
+    /// Pads energised.
+    pub energised: u32,
+    /// Whether an exact evaluation was needed (pose outside the table).
+    pub exact: bool,
+}
+
+/// The link: receiver, pads, buffers.
+#[derive(Debug, Clone)]
+pub struct Link {
+    /// The receiver coil.
+    pub receiver: Coil,
+    /// The link the receiver is mounted on.
+    pub receiver_link: String,
+    /// `link_from_receiver`.
+    pub link_from_receiver: Isometry3<f64>,
+    /// Load, Ω.
+    pub load_ohm: f64,
+    /// Pads.
+    pub pads: Vec<Pad>,
+    k_on: f64,
+    drives: Vec<Drive>,
+    /// Steps between evaluations.
+    pub every_steps: u64,
+}
+
+fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(t[0], t[1], t[2]),
+        UnitQuaternion::from_euler_angles(rpy[0], rpy[1], rpy[2]),
+    )
+}
+
+impl Link {
+    /// Builds the link of a world (coil files resolved against `world_dir`); `err` names a field.
+    pub fn build(
+        spec: &LinkSpec,
+        world_dir: &Path,
+        dt_s: f64,
+        err: &dyn Fn(&str, String) -> Error,
+    ) -> Result<Self> {
+        let pos = |f: &str, v: f64| crate::model::positive(v).map_err(|m| err(f, m));
+        pos("coil.coupling_rate_hz", spec.coupling_rate_hz)?;
+        crate::model::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
+        pos("coil.receiver.load_ohm", spec.receiver.load_ohm)?;
+        if spec.table.enabled {
+            for (k, a) in [
+                ("gap_m", spec.table.gap_m),
+                ("offset_m", spec.table.offset_m),
+                ("tilt_rad", spec.table.tilt_rad),
+            ] {
+                a.validate()
+                    .map_err(|m| err(&format!("coil.table.{k}"), m))?;
+            }
+        }
+        let receiver = Coil::load(&world_dir.join(&spec.receiver.file))?;
+        let mut coils: HashMap<PathBuf, (Arc<Coil>, Option<Arc<MutualTable>>)> = HashMap::new();
+        let mut pads = Vec::with_capacity(spec.transmitter.len());
+        for (i, t) in spec.transmitter.iter().enumerate() {
+            let f = |k: &str| format!("coil.transmitter[{i}].{k}");
+            crate::model::non_negative(t.drive_voltage_v)
+                .map_err(|m| err(&f("drive_voltage_v"), m))?;
+            pos(&f("housing_thickness_m"), t.housing_thickness_m)?;
+            if t.center_m.iter().any(|v| !v.is_finite()) || !t.yaw_rad.is_finite() {
+                return Err(err(&f("center_m"), "must be finite".into()));
+            }
+            let path = world_dir.join(&t.file);
+            if !coils.contains_key(&path) {
+                let c = Coil::load(&path)?;
+                let circular = c
+                    .turns
+                    .iter()
+                    .all(|t| matches!(t, crate::coil::Turn::Circle { .. }));
+                let table = (spec.table.enabled && circular).then(|| {
+                    Arc::new(MutualTable::build(
+                        &c,
+                        &receiver,
+                        spec.table.gap_m,
+                        spec.table.offset_m,
+                        spec.table.tilt_rad,
+                    ))
+                });
+                coils.insert(path.clone(), (Arc::new(c), table));
+            }
+            let (coil, table) = coils[&path].clone();
+            pads.push(Pad {
+                name: t.name.clone(),
+                coil,
+                world_from_pad: iso_rpy(t.center_m, [0.0, 0.0, t.yaw_rad]),
+                voltage_v: t.drive_voltage_v,
+                housing_thickness_m: t.housing_thickness_m,
+                table,
+            });
+        }
+        let every_steps = ((1.0 / (spec.coupling_rate_hz * dt_s)).round() as u64).max(1);
+        Ok(Self {
+            receiver,
+            receiver_link: spec.receiver.link.clone(),
+            link_from_receiver: iso_rpy(spec.receiver.offset_m, spec.receiver.rpy_rad),
+            load_ohm: spec.receiver.load_ohm,
+            drives: Vec::with_capacity(pads.len()),
+            pads,
+            k_on: spec.k_on,
+            every_steps,
+        })
+    }
+
+    /// M between `pad` and the receiver at `world_from_receiver`, and whether it was exact.
+    pub fn pad_mutual(&self, pad: &Pad, world_from_receiver: &Isometry3<f64>) -> (f64, f64, bool) {
+        let rel = pad.world_from_pad.inverse() * world_from_receiver;
+        let gap = rel.translation.z;
+        if let (Some(table), Some((g, o, t))) = (&pad.table, table_coordinates(&rel))
+            && let Some(m) = table.lookup(g, o, t)
+        {
+            return (m, gap, false);
+        }
+        (
+            crate::coil::mutual(&pad.coil, &self.receiver, &rel),
+            gap,
+            true,
+        )
+    }
+
+    /// Evaluates the link with the receiver at `world_from_receiver`.
+    pub fn evaluate(&mut self, world_from_receiver: &Isometry3<f64>) -> LinkSample {
+        let mut best = LinkSample::default();
+        let mut exact = false;
+        self.drives.clear();
+        let l2 = self.receiver.inductance_h;
+        for i in 0..self.pads.len() {
+            let (m, gap, was_exact) = self.pad_mutual(&self.pads[i], world_from_receiver);
+            exact |= was_exact;
+            let pad = &self.pads[i];
+            let k = m / (pad.coil.inductance_h * l2).sqrt();
+            if k.abs() > best.k.abs() || i == 0 {
+                best.k = k;
+                best.mutual_h = m;
+                best.gap_m = gap;
+            }
+            if k.abs() >= self.k_on {
+                self.drives.push(Drive {
+                    mutual_h: m,
+                    voltage_v: pad.voltage_v,
+                    r1_ohm: pad.coil.spec.resistance_ohm,
+                });
+            }
+        }
+        best.power = wpt::solve(
+            &self.drives,
+            self.receiver.omega_rad_s,
+            self.receiver.spec.resistance_ohm,
+            self.load_ohm,
+        );
+        best.energised = self.drives.len() as u32;
+        best.exact = exact;
+        best
+    }
+}

@@ -1,0 +1,305 @@
+//! Coils and wireless power: the Neumann integral against Maxwell's closed form and against an
+//! independent Biot–Savart flux, the link efficiency at the paper's values, the pose table, the
+//! paper's coil pair, bad coil files, and the link inside the bench_ipt world.
+
+mod common;
+
+use dronecoil::coil::{Axis, Coil, MutualTable, mutual, pose};
+use dronecoil::inductance::{
+    MU0, circle_polyline, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
+};
+use dronecoil::wpt;
+use rapier3d::na::{Isometry3, Point3, Vector3};
+
+#[test]
+fn neumann_integral_matches_maxwell_for_coaxial_filaments() {
+    for (gap, nh) in [(0.05, 118.4650), (0.10, 68.8251), (0.20, 24.8128)] {
+        let a = circle_polyline(0.15, 0.0, 1024);
+        let b = circle_polyline(0.10, gap, 1024);
+        let m = neumann_polylines(&a, &b) * 1e9;
+        assert!(
+            (m / nh - 1.0).abs() < 1e-4,
+            "gap {gap}: Neumann {m} nH, Maxwell {nh}"
+        );
+        let closed = maxwell_coaxial(0.15, 0.10, gap) * 1e9;
+        assert!((closed / nh - 1.0).abs() < 1e-6, "closed form {closed}");
+        let fast = mutual_loop_curve(0.15, 0.10, &Isometry3::translation(0.0, 0.0, gap), 64) * 1e9;
+        assert!((fast / nh - 1.0).abs() < 1e-6, "fast path {fast}");
+    }
+}
+
+/// B of a closed polyline carrying 1 A at `p`, by the exact field of each straight segment
+/// (`μ0/(4π)·(t̂ × r̂⊥)·(cos α1 − cos α2)/d`).
+fn biot_savart(poly: &[Point3<f64>], p: &Point3<f64>) -> Vector3<f64> {
+    let mut b = Vector3::zeros();
+    for i in 0..poly.len() {
+        let (a0, a1) = (poly[i], poly[(i + 1) % poly.len()]);
+        let l = a1 - a0;
+        let t = l.normalize();
+        let r0 = p - a0;
+        let along = r0.dot(&t);
+        let perp = r0 - t * along;
+        let d = perp.norm();
+        let c1 = along / r0.norm();
+        let c2 = (along - l.norm()) / (p - a1).norm();
+        b += t.cross(&(perp / d)) * ((c1 - c2) / d);
+    }
+    b * (MU0 / (4.0 * std::f64::consts::PI))
+}
+
+#[test]
+fn offset_and_tilted_loops_match_the_flux_of_the_biot_savart_field() {
+    let (ra, rb) = (0.15, 0.10);
+    let tx = circle_polyline(ra, 0.0, 2048);
+    for (gap, off, tilt) in [(0.10, 0.05, 0.0), (0.08, 0.0, 0.3), (0.12, 0.07, -0.25)] {
+        let rx_pose = pose(gap, off, tilt);
+        // Flux through the receiver disk: Gauss–Legendre (16 nodes) in r, trapezoid in θ.
+        let (xs, ws) = gauss_legendre(24);
+        let n_th = 128;
+        let normal = rx_pose.rotation * Vector3::z();
+        let mut flux = 0.0;
+        for (x, w) in xs.iter().zip(&ws) {
+            let r = 0.5 * rb * (x + 1.0);
+            for j in 0..n_th {
+                let th = std::f64::consts::TAU * j as f64 / n_th as f64;
+                let p = rx_pose * Point3::new(r * th.cos(), r * th.sin(), 0.0);
+                let b = biot_savart(&tx, &p);
+                flux += b.dot(&normal) * r * (0.5 * rb * w) * (std::f64::consts::TAU / n_th as f64);
+            }
+        }
+        let fast = mutual_loop_curve(ra, rb, &rx_pose, 64);
+        let rx: Vec<Point3<f64>> = circle_polyline(rb, 0.0, 1024)
+            .iter()
+            .map(|p| rx_pose * p)
+            .collect();
+        let neumann = neumann_polylines(&circle_polyline(ra, 0.0, 1024), &rx);
+        assert!(
+            (fast / flux - 1.0).abs() < 1e-3,
+            "fast {fast} vs flux {flux}"
+        );
+        assert!(
+            (neumann / flux - 1.0).abs() < 1e-3,
+            "Neumann {neumann} vs flux {flux}"
+        );
+    }
+}
+
+fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
+    // Newton on Legendre polynomials.
+    let mut xs = Vec::new();
+    let mut ws = Vec::new();
+    for i in 0..n {
+        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+        for _ in 0..100 {
+            let (mut p0, mut p1) = (1.0, x);
+            for k in 2..=n {
+                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                p0 = p1;
+                p1 = p2;
+            }
+            let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+            let dx = p1 / dp;
+            x -= dx;
+            if dx.abs() < 1e-15 {
+                let w = 2.0 / ((1.0 - x * x) * dp * dp);
+                xs.push(x);
+                ws.push(w);
+                break;
+            }
+        }
+    }
+    (xs, ws)
+}
+
+#[test]
+fn link_efficiency_at_the_papers_values() {
+    let w = std::f64::consts::TAU * 85e3;
+    let q1 = wpt::quality(w, 236e-6, 0.108);
+    let q2 = wpt::quality(w, 18.9e-6, 0.0325);
+    assert!(
+        (q1 - 1167.0).abs() < 0.1 && (q2 - 310.6).abs() < 0.1,
+        "{q1} {q2}"
+    );
+    for (k, pct) in [(0.07, 95.37), (0.10, 96.73), (0.13, 97.48)] {
+        let e = wpt::eta_max(k, q1, q2) * 100.0;
+        assert!((e - pct).abs() < 0.005, "k = {k}: {e} %");
+        // The circuit solution at the optimal load reaches η_max, and powers balance.
+        let m = k * (236e-6f64 * 18.9e-6).sqrt();
+        let rl = wpt::optimal_load(0.0325, k, q1, q2);
+        let p = wpt::solve(
+            &[wpt::Drive {
+                mutual_h: m,
+                voltage_v: 24.0,
+                r1_ohm: 0.108,
+            }],
+            w,
+            0.0325,
+            rl,
+        );
+        assert!((p.efficiency * 100.0 - e).abs() < 1e-9);
+        let balance = p.loss_tx_w + p.loss_rx_w + p.load_w;
+        assert!((p.input_w / balance - 1.0).abs() < 1e-12);
+        // Off the optimum the efficiency is lower.
+        for f in [0.5, 2.0] {
+            let q = wpt::solve(
+                &[wpt::Drive {
+                    mutual_h: m,
+                    voltage_v: 24.0,
+                    r1_ohm: 0.108,
+                }],
+                w,
+                0.0325,
+                rl * f,
+            );
+            assert!(q.efficiency < p.efficiency);
+        }
+    }
+    // Two pads driving one receiver: the powers still balance.
+    let d = [
+        wpt::Drive {
+            mutual_h: 5e-6,
+            voltage_v: 24.0,
+            r1_ohm: 0.108,
+        },
+        wpt::Drive {
+            mutual_h: 2e-6,
+            voltage_v: 20.0,
+            r1_ohm: 0.12,
+        },
+    ];
+    let p = wpt::solve(&d, w, 0.0325, 1.5);
+    assert!((p.input_w / (p.loss_tx_w + p.loss_rx_w + p.load_w) - 1.0).abs() < 1e-12);
+}
+
+fn paper_pair() -> (Coil, Coil) {
+    (
+        Coil::load(&common::path("models/coils/paper_tx.toml")).unwrap(),
+        Coil::load(&common::path("models/coils/paper_rx.toml")).unwrap(),
+    )
+}
+
+#[test]
+fn paper_coil_pair_has_the_papers_inductances_and_coupling() {
+    let (tx, rx) = paper_pair();
+    assert!(
+        (tx.inductance_h / 236e-6 - 1.0).abs() < 0.01,
+        "L1 = {}",
+        tx.inductance_h
+    );
+    assert!(
+        (rx.inductance_h / 18.9e-6 - 1.0).abs() < 0.01,
+        "L2 = {}",
+        rx.inductance_h
+    );
+    let k = mutual(&tx, &rx, &pose(0.1, 0.0, 0.0)) / (tx.inductance_h * rx.inductance_h).sqrt();
+    assert!((k - 0.10).abs() < 0.003, "k(0.1 m) = {k}");
+    // The naive N²-formula badly overestimates the multi-turn transmitter.
+    let naive = MU0 * 400.0 * 0.1465 * ((8.0 * 0.1465f64 / 0.0015).ln() - 2.0);
+    assert!(
+        naive > 1.3 * tx.inductance_h,
+        "naive {naive} vs {}",
+        tx.inductance_h
+    );
+    assert_eq!(
+        tx.polyline.num_segments(),
+        20 * dronecoil::coil::POLYLINE_SEGMENTS
+    );
+}
+
+#[test]
+fn pose_table_agrees_with_the_exact_integral() {
+    let (tx, rx) = paper_pair();
+    let ax = |start: f64, end: f64, step: f64| Axis { start, end, step };
+    let table = MutualTable::build(
+        &tx,
+        &rx,
+        ax(0.05, 0.2, 0.01),
+        ax(0.0, 0.1, 0.02),
+        ax(-0.2, 0.2, 0.05),
+    );
+    let mut worst: f64 = 0.0;
+    for i in 0..30 {
+        let f = |k: usize| ((i * 7919 + k * 104_729) % 1000) as f64 / 1000.0;
+        let (g, o, t) = (0.05 + 0.15 * f(1), 0.1 * f(2), -0.2 + 0.4 * f(3));
+        let exact = mutual(&tx, &rx, &pose(g, o, t));
+        let m = table.lookup(g, o, t).unwrap();
+        worst = worst.max((m / exact - 1.0).abs());
+    }
+    assert!(worst < 0.005, "worst relative error {worst}");
+    assert!(
+        table.lookup(0.3, 0.0, 0.0).is_none(),
+        "outside the table there is no value"
+    );
+}
+
+#[test]
+fn bad_coil_files_give_clear_errors() {
+    let base = std::fs::read_to_string(common::path("models/coils/paper_rx.toml")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for (from, to, want) in [
+        ("turns_radial = 10", "turns_radial = 0", "coil.turns_radial"),
+        (
+            "mean_radius_m = 0.0673",
+            "mean_radius_m = -0.0673",
+            "coil.mean_radius_m",
+        ),
+        ("pitch_m = 0.0032", "pitch_m = 0.002", "overlap"),
+        ("resistance_ohm = 0.0325\n", "", "resistance_ohm"),
+        (
+            "resonant_frequency_hz = 85000.0",
+            "",
+            "resonant_frequency_hz",
+        ),
+    ] {
+        let p = dir.path().join("c.toml");
+        std::fs::write(&p, base.replace(from, to)).unwrap();
+        let e = Coil::load(&p).unwrap_err().to_string();
+        assert!(e.contains("c.toml") && e.contains(want), "{to}: {e}");
+    }
+}
+
+#[test]
+fn bench_ipt_couples_at_the_papers_k_and_efficiency() {
+    let (world, model) = common::load("bench_ipt.toml", &[]);
+    let dir = tempfile::tempdir().unwrap();
+    let opts = dronecoil::run::RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        ..Default::default()
+    };
+    let out = dronecoil::run::run(&world, &model, &opts).unwrap();
+    assert!(out.error.is_none());
+    let m = &out.metrics;
+    let (kmin, kmax) = (m.k_min.unwrap(), m.k_max.unwrap());
+    assert!(kmin > 0.097 && kmax < 0.103, "k in [{kmin}, {kmax}]");
+    let (emin, emax) = (m.eta_min.unwrap(), m.eta_max.unwrap());
+    assert!(emin > 0.966 && emax < 0.969, "η in [{emin}, {emax}]");
+    // ≈ 85 W for the 29 s of steady windows.
+    let e = m.energy_received_j.unwrap();
+    assert!(e > 80.0 * 29.0 && e < 90.0 * 29.0, "{e} J");
+    assert_eq!(
+        m.link_exact_fraction,
+        Some(0.0),
+        "every pose was inside the table"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    for c in ["k", "eta", "p_received_w"] {
+        assert!(
+            header.split(',').any(|h| h == c),
+            "timeseries.csv lacks {c}"
+        );
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
+            .unwrap();
+    for k in [
+        "k_min",
+        "k_max",
+        "k_mean",
+        "eta_min",
+        "eta_max",
+        "energy_received_j",
+    ] {
+        assert!(json[k].is_number(), "metrics.json lacks {k}");
+    }
+}
