@@ -20,7 +20,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// Quadrature points per turn of the fast path.
-pub const FAST_POINTS: usize = 64;
+pub const FAST_POINTS: usize = 32;
 /// Segments per circular turn of the polylines (geometry and the Neumann path).
 pub const POLYLINE_SEGMENTS: usize = 128;
 

@@ -21,7 +21,8 @@
 //! forgetting factor λ (paper: 0.9985): `K = P·H/(λ + H·P·H)`, `ĥ ← ĥ + K·(I − h(ĥ))`,
 //! `P ← (1 − K·H)·P/λ`, with `ĥ` kept in `[0, ceiling]` and `P` bounded (out of ground effect
 //! `H → 0` and the forgetting would otherwise wind `P` up). The first estimate is the algebraic
-//! inverse. **Body.** Eq. (16): `z = (h1 + h2)/2`, `θ = asin((h1 − h2)/(2l))`; for more rotors
+//! inverse, and the filter re-acquires from it when it sits at the ceiling while the current says
+//! the rotor is in ground effect again. **Body.** Eq. (16): `z = (h1 + h2)/2`, `θ = asin((h1 − h2)/(2l))`; for more rotors
 //! the same idea is a least-squares plane, which the quadrotor adds.
 
 use serde::Deserialize;
@@ -268,7 +269,10 @@ impl CurrentEstimator {
                 continue;
             }
             let f = &mut self.rls[i];
-            if !f.started {
+            // Start from the algebraic inverse, and re-acquire from it when the filter sits at
+            // the ceiling (out of ground effect it has no information: H → 0) while the current
+            // says the rotor is back in ground effect.
+            if !f.started || (f.h >= self.spec.ceiling_m && !sat_alg) {
                 f.h = h_alg;
                 f.p = P_MAX;
                 f.started = true;
@@ -293,6 +297,11 @@ impl CurrentEstimator {
         let h2 = self.rotors.get(1).map_or(h1, |r| r.height_m);
         let s = ((h1 - h2) / (2.0 * self.arm_m)).clamp(-1.0, 1.0);
         (0.5 * (h1 + h2), s.asin())
+    }
+
+    /// The saturation ceiling, m.
+    pub fn ceiling_m(&self) -> f64 {
+        self.spec.ceiling_m
     }
 
     /// Whether any rotor's estimate is saturated.

@@ -29,6 +29,7 @@ pub mod lump;
 pub mod model;
 pub mod motor;
 pub mod output;
+pub mod quad;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod run;

@@ -31,6 +31,13 @@ pub struct LinkSpec {
     /// The pose table.
     #[serde(default)]
     pub table: TableSpec,
+    /// Beyond this distance between a pad's centre and the receiver's, their coupling is taken
+    /// as zero (M falls as the cube of the distance: at 1 m the paper's pair has k ≈ 1e-4), m.
+    #[serde(default = "d_cutoff")]
+    pub cutoff_distance_m: f64,
+}
+fn d_cutoff() -> f64 {
+    1.0
 }
 fn d_rate() -> f64 {
     100.0
@@ -179,6 +186,7 @@ pub struct Link {
     /// Pads.
     pub pads: Vec<Pad>,
     k_on: f64,
+    cutoff_m: f64,
     drives: Vec<Drive>,
     /// Steps between evaluations.
     pub every_steps: u64,
@@ -203,6 +211,7 @@ impl Link {
         pos("coil.coupling_rate_hz", spec.coupling_rate_hz)?;
         crate::model::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
         pos("coil.receiver.load_ohm", spec.receiver.load_ohm)?;
+        pos("coil.cutoff_distance_m", spec.cutoff_distance_m)?;
         if spec.table.enabled {
             for (k, a) in [
                 ("gap_m", spec.table.gap_m),
@@ -261,6 +270,7 @@ impl Link {
             drives: Vec::with_capacity(pads.len()),
             pads,
             k_on: spec.k_on,
+            cutoff_m: spec.cutoff_distance_m,
             every_steps,
         })
     }
@@ -269,6 +279,9 @@ impl Link {
     pub fn pad_mutual(&self, pad: &Pad, world_from_receiver: &Isometry3<f64>) -> (f64, f64, bool) {
         let rel = pad.world_from_pad.inverse() * world_from_receiver;
         let gap = rel.translation.z;
+        if rel.translation.vector.norm() > self.cutoff_m {
+            return (0.0, gap, false);
+        }
         if let (Some(table), Some((g, o, t))) = (&pad.table, table_coordinates(&rel))
             && let Some(m) = table.lookup(g, o, t)
         {

@@ -30,6 +30,39 @@ pub enum VehicleKind {
         /// Nominal pitch inertia the controllers are designed on, kg·m² (Table I: 2.34).
         nominal_pitch_inertia_kg_m2: f64,
     },
+    /// A free-flying multirotor with four rotors.
+    Quadrotor {
+        /// The body link (rotors and the receiver are lumped into it).
+        body_link: String,
+        /// Nominal mass, kg.
+        nominal_mass_kg: f64,
+        /// Nominal principal inertia about the centre of mass, kg·m².
+        nominal_inertia_kg_m2: [f64; 3],
+        /// ESC efficiency (electrical power drawn = motor input / this).
+        esc_efficiency: f64,
+        /// Avionics power, W.
+        avionics_power_w: f64,
+    },
+}
+
+impl VehicleKind {
+    /// The link whose pose is the vehicle's, and the nominal mass and pitch inertia.
+    pub fn reference(&self) -> (&str, f64, f64) {
+        match self {
+            VehicleKind::Bench {
+                beam_link,
+                nominal_mass_kg,
+                nominal_pitch_inertia_kg_m2,
+                ..
+            } => (beam_link, *nominal_mass_kg, *nominal_pitch_inertia_kg_m2),
+            VehicleKind::Quadrotor {
+                body_link,
+                nominal_mass_kg,
+                nominal_inertia_kg_m2,
+                ..
+            } => (body_link, *nominal_mass_kg, nominal_inertia_kg_m2[1]),
+        }
+    }
 }
 
 /// One rotor as the sidecar describes it.
@@ -174,6 +207,40 @@ impl Model {
                     .map_err(|m| side_err("vehicle.nominal_mass_kg".into(), m))?;
                 positive(*nominal_pitch_inertia_kg_m2)
                     .map_err(|m| side_err("vehicle.nominal_pitch_inertia_kg_m2".into(), m))?;
+            }
+            VehicleKind::Quadrotor {
+                body_link,
+                nominal_mass_kg,
+                nominal_inertia_kg_m2,
+                esc_efficiency,
+                avionics_power_w,
+            } => {
+                if !link_names.contains(body_link) {
+                    return Err(unknown("link", body_link, &link_names));
+                }
+                positive(*nominal_mass_kg)
+                    .map_err(|m| side_err("vehicle.nominal_mass_kg".into(), m))?;
+                for v in nominal_inertia_kg_m2 {
+                    positive(*v)
+                        .map_err(|m| side_err("vehicle.nominal_inertia_kg_m2".into(), m))?;
+                }
+                if !(*esc_efficiency > 0.0 && *esc_efficiency <= 1.0) {
+                    return Err(side_err(
+                        "vehicle.esc_efficiency".into(),
+                        format!("must be in (0, 1], got {esc_efficiency}"),
+                    ));
+                }
+                non_negative(*avionics_power_w)
+                    .map_err(|m| side_err("vehicle.avionics_power_w".into(), m))?;
+                if self.rotors.len() != 4 {
+                    return Err(side_err(
+                        "rotor".into(),
+                        format!(
+                            "a quadrotor needs 4 rotors, the file has {}",
+                            self.rotors.len()
+                        ),
+                    ));
+                }
             }
         }
         if self.rotors.is_empty() {

@@ -15,17 +15,19 @@ pub struct CsvWriter {
     out: BufWriter<File>,
     path: PathBuf,
     link: bool,
+    flight: bool,
 }
 
 impl CsvWriter {
     /// Creates the file and writes the header for `rotors` rotors (and the link's columns when
     /// `link`).
-    pub fn create(path: &Path, rotors: usize, link: bool) -> Result<Self> {
+    pub fn create(path: &Path, rotors: usize, link: bool, flight: bool) -> Result<Self> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let mut w = Self {
             out: BufWriter::with_capacity(1 << 16, file),
             path: path.to_path_buf(),
             link,
+            flight,
         };
         let mut header = String::from(
             "t_s,z_m,z_ref_m,pitch_rad,pitch_ref_rad,z_est_m,pitch_est_rad,z_obs_m,pitch_obs_rad",
@@ -50,6 +52,11 @@ impl CsvWriter {
         }
         if link {
             header.push_str(",k,mutual_h,gap_m,eta,p_received_w,p_input_w,pads_energised");
+        }
+        if flight {
+            header.push_str(
+                ",x_m,y_m,z_world_m,x_ref_m,y_ref_m,z_world_ref_m,roll_rad,roll_est_rad,yaw_rad,lap,in_ge,p_draw_w,battery_current_a,discharged_ah,soc",
+            );
         }
         header.push('\n');
         w.out
@@ -105,6 +112,28 @@ impl CsvWriter {
                     l.power.load_w,
                     l.power.input_w,
                     l.energised
+                )?;
+            }
+            if self.flight {
+                let f = s.flight.unwrap_or_default();
+                write!(
+                    o,
+                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{:.6e},{:.6e},{:.9e},{:.6e}",
+                    f.position_m[0],
+                    f.position_m[1],
+                    f.position_m[2],
+                    f.position_ref_m[0],
+                    f.position_ref_m[1],
+                    f.position_ref_m[2],
+                    f.rpy_rad[0],
+                    f.roll_est_rad,
+                    f.rpy_rad[2],
+                    f.lap,
+                    u8::from(f.in_ge),
+                    f.power_draw_w,
+                    f.battery_current_a,
+                    f.discharged_ah,
+                    f.soc
                 )?;
             }
             o.write_all(b"\n")
@@ -264,8 +293,11 @@ impl MetricsAccumulator {
                 st.energy_steady_j += l.power.load_w * dt;
                 st.exact += u64::from(l.exact);
             }
-            if s.estimator_on {
-                self.est.add(s.z_est_m - s.z_m);
+            if s.estimator_on && s.flight.is_none_or(|f| f.in_ge) {
+                // Free flyers are scored in ground effect, against the plane through the true
+                // rotor heights.
+                self.est
+                    .add(s.z_est_m - s.flight.map_or(s.z_m, |f| f.z_plane_m));
                 self.est_pitch.add(s.pitch_est_rad - s.pitch_rad);
                 if s.rotors.iter().any(|r| r.est_saturated) {
                     self.est_saturated += 1;
@@ -329,6 +361,10 @@ impl MetricsAccumulator {
             energy_received_total_j: self.link.on.then_some(self.link.energy_total_j),
             link_exact_fraction: (self.link.n > 0)
                 .then(|| self.link.exact as f64 / self.link.n as f64),
+            laps: Vec::new(),
+            endurance_with_charging_min: None,
+            endurance_without_charging_min: None,
+            energy_positive_laps: None,
             rotor_current_means: per_rotor,
         }
     }
@@ -416,6 +452,19 @@ pub struct Metrics {
     pub energy_received_total_j: Option<f64>,
     /// Fraction of steady samples whose pose was outside the table (exact integral used).
     pub link_exact_fraction: Option<f64>,
+    /// Free flyers: one entry per lap flown.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub laps: Vec<LapMetrics>,
+    /// Endurance extrapolated from the last lap until the discharge fraction, with charging, min
+    /// (none when the laps gain more than they spend).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub endurance_with_charging_min: Option<f64>,
+    /// The same without charging, min.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub endurance_without_charging_min: Option<f64>,
+    /// Whether the laps gain more energy than they spend (endurance unbounded by the battery).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_positive_laps: Option<bool>,
     /// `rotor{i}_current_mean_a`: the mean true current in each steady window, A.
     #[serde(flatten)]
     pub rotor_current_means: BTreeMap<String, Vec<Option<f64>>>,
@@ -502,5 +551,211 @@ impl Metrics {
             s.push_str(&format!("  STOPPED: {e}\n"));
         }
         s
+    }
+}
+
+/// What the lap metrics need to know about the flight.
+#[derive(Debug, Clone)]
+pub struct LapConfig {
+    /// `(start, end)` of each lap, s.
+    pub lap_times_s: Vec<(f64, f64)>,
+    /// Usable capacity `K·C_0`, Ah (none without a battery).
+    pub usable_ah: Option<f64>,
+    /// Target coil gap, m.
+    pub target_gap_m: f64,
+    /// Cruise threshold on the reference height, m.
+    pub cruise_min_height_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct LapAcc {
+    drawn: f64,
+    received: f64,
+    over_pads_s: f64,
+    n_pad: u64,
+    k_sum: f64,
+    k_min: f64,
+    eta_sum: f64,
+    gap_sum: f64,
+    gap_sq: f64,
+    n_ge: u64,
+    z_sq: f64,
+    roll_sq: f64,
+    pitch_sq: f64,
+    n_cruise: u64,
+    cruise_sq: f64,
+    cruise_max: f64,
+    c_start: Option<(f64, f64)>,
+    c_end: (f64, f64),
+}
+
+/// One lap of a flight, as `metrics.json` reports it.
+#[derive(Debug, Clone, Serialize)]
+pub struct LapMetrics {
+    /// Lap number (from 1).
+    pub lap: u32,
+    /// Whether the lap was flown to its end.
+    pub completed: bool,
+    /// Start and end, s.
+    pub time_s: [f64; 2],
+    /// Energy drawn from the battery, J.
+    pub energy_drawn_j: f64,
+    /// Energy received from the pads, J.
+    pub energy_received_j: f64,
+    /// Drawn − received, J.
+    pub net_energy_j: f64,
+    /// Time with a pad energised, s.
+    pub time_over_pads_s: f64,
+    /// Mean k over the pads.
+    pub k_mean: Option<f64>,
+    /// Smallest k over the pads.
+    pub k_min: Option<f64>,
+    /// Mean link efficiency over the pads.
+    pub eta_mean: Option<f64>,
+    /// Mean coil gap over the pads, m.
+    pub gap_mean_m: Option<f64>,
+    /// RMS of gap − target over the pads, m.
+    pub gap_rmse_m: Option<f64>,
+    /// RMSD of the current-based height in ground effect, m.
+    pub z_est_rmsd_m: Option<f64>,
+    /// RMSD of the current-based roll in ground effect, rad.
+    pub roll_est_rmsd_rad: Option<f64>,
+    /// RMSD of the current-based pitch in ground effect, rad.
+    pub pitch_est_rmsd_rad: Option<f64>,
+    /// RMS position error while cruising, m.
+    pub cruise_track_rmse_m: Option<f64>,
+    /// Largest position error while cruising, m.
+    pub cruise_track_max_m: Option<f64>,
+    /// Capacity discharged over the lap (net of charging), Ah.
+    pub discharged_ah: f64,
+    /// The same without charging, Ah.
+    pub discharged_no_charge_ah: f64,
+}
+
+/// Per-lap accumulation for free flyers.
+#[derive(Debug, Clone)]
+pub struct LapAccumulator {
+    cfg: LapConfig,
+    laps: Vec<LapAcc>,
+    last_t: f64,
+}
+
+impl LapAccumulator {
+    /// For the laps of `cfg`.
+    pub fn new(cfg: LapConfig) -> Self {
+        let n = cfg.lap_times_s.len();
+        Self {
+            cfg,
+            laps: vec![
+                LapAcc {
+                    k_min: f64::INFINITY,
+                    ..Default::default()
+                };
+                n
+            ],
+            last_t: f64::NAN,
+        }
+    }
+
+    /// Folds in one sample.
+    pub fn add(&mut self, s: &Sample) {
+        let dt = if self.last_t.is_finite() {
+            s.t_s - self.last_t
+        } else {
+            0.0
+        };
+        self.last_t = s.t_s;
+        let Some(f) = &s.flight else { return };
+        let Some(k) = self
+            .cfg
+            .lap_times_s
+            .iter()
+            .position(|(a, b)| s.t_s >= *a && s.t_s < *b)
+        else {
+            return;
+        };
+        let l = &mut self.laps[k];
+        if l.c_start.is_none() {
+            l.c_start = Some((f.discharged_ah, f.discharged_no_charge_ah));
+        }
+        l.c_end = (f.discharged_ah, f.discharged_no_charge_ah);
+        l.drawn += f.power_draw_w * dt;
+        if let Some(link) = &s.link {
+            l.received += link.power.load_w * dt;
+            if link.energised > 0 {
+                l.over_pads_s += dt;
+                l.n_pad += 1;
+                l.k_sum += link.k;
+                l.k_min = l.k_min.min(link.k);
+                l.eta_sum += link.power.efficiency;
+                l.gap_sum += link.gap_m;
+                let e = link.gap_m - self.cfg.target_gap_m;
+                l.gap_sq += e * e;
+            }
+        }
+        if s.estimator_on && f.in_ge {
+            l.n_ge += 1;
+            l.z_sq += (s.z_est_m - f.z_plane_m).powi(2);
+            l.roll_sq += (f.roll_est_rad - f.rpy_rad[0]).powi(2);
+            l.pitch_sq += (s.pitch_est_rad - f.rpy_rad[1]).powi(2);
+        }
+        if f.position_ref_m[2] >= self.cfg.cruise_min_height_m {
+            let e: f64 = (0..3)
+                .map(|i| (f.position_m[i] - f.position_ref_m[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            l.n_cruise += 1;
+            l.cruise_sq += e * e;
+            l.cruise_max = l.cruise_max.max(e);
+        }
+    }
+
+    /// The laps flown so far, and the endurance extrapolated from the last one (with and
+    /// without charging), min.
+    pub fn finish(&self) -> (Vec<LapMetrics>, Option<f64>, Option<f64>) {
+        let mut out = Vec::new();
+        for (i, l) in self.laps.iter().enumerate() {
+            let Some(c0) = l.c_start else { continue };
+            let n = |c: u64| (c > 0).then_some(c as f64);
+            let rms = |sq: f64, c: u64| n(c).map(|c| (sq / c).sqrt());
+            out.push(LapMetrics {
+                lap: i as u32 + 1,
+                completed: self.last_t >= self.cfg.lap_times_s[i].1 - 1e-6,
+                time_s: [self.cfg.lap_times_s[i].0, self.cfg.lap_times_s[i].1],
+                energy_drawn_j: l.drawn,
+                energy_received_j: l.received,
+                net_energy_j: l.drawn - l.received,
+                time_over_pads_s: l.over_pads_s,
+                k_mean: n(l.n_pad).map(|c| l.k_sum / c),
+                k_min: n(l.n_pad).map(|_| l.k_min),
+                eta_mean: n(l.n_pad).map(|c| l.eta_sum / c),
+                gap_mean_m: n(l.n_pad).map(|c| l.gap_sum / c),
+                gap_rmse_m: rms(l.gap_sq, l.n_pad),
+                z_est_rmsd_m: rms(l.z_sq, l.n_ge),
+                roll_est_rmsd_rad: rms(l.roll_sq, l.n_ge),
+                pitch_est_rmsd_rad: rms(l.pitch_sq, l.n_ge),
+                cruise_track_rmse_m: rms(l.cruise_sq, l.n_cruise),
+                cruise_track_max_m: n(l.n_cruise).map(|_| l.cruise_max),
+                discharged_ah: l.c_end.0 - c0.0,
+                discharged_no_charge_ah: l.c_end.1 - c0.1,
+            });
+        }
+        let endurance = |net: bool| -> Option<f64> {
+            let usable = self.cfg.usable_ah?;
+            let last = out.iter().rev().find(|l| l.completed)?;
+            let i = (last.lap - 1) as usize;
+            let (c_end, d) = if net {
+                (self.laps[i].c_end.0, last.discharged_ah)
+            } else {
+                (self.laps[i].c_end.1, last.discharged_no_charge_ah)
+            };
+            let t_lap = last.time_s[1] - last.time_s[0];
+            if d <= 0.0 {
+                return None;
+            }
+            Some((last.time_s[1] + (usable - c_end) / d * t_lap) / 60.0)
+        };
+        let (with, without) = (endurance(true), endurance(false));
+        (out, with, without)
     }
 }

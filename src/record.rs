@@ -164,6 +164,30 @@ impl Recorder {
                 &rerun::SeriesLines::new().with_names(["received", "input"]),
             ))?;
         }
+        // Free flyers: the route (one lap of the reference, sampled) and their signals.
+        if let Some(t) = sim.trajectory() {
+            let (t0, t1) = t.lap_times_s.first().copied().unwrap_or((0.0, 0.0));
+            let n = 400;
+            let route: Vec<[f32; 3]> = (0..=n)
+                .map(|k| {
+                    let p = t.sample(t0 + (t1 - t0) * k as f64 / n as f64).position_m;
+                    [p[0] as f32, p[1] as f32, p[2] as f32]
+                })
+                .collect();
+            e(rec.log_static(
+                "world/route",
+                &rerun::LineStrips3D::new([route])
+                    .with_colors([rerun::Color::from_rgb(120, 160, 255)]),
+            ))?;
+            e(rec.log_static(
+                "signals/position_error_m",
+                &rerun::SeriesLines::new().with_names(["x", "y", "z"]),
+            ))?;
+            e(rec.log_static(
+                "signals/battery",
+                &rerun::SeriesLines::new().with_names(["state of charge", "current A / 10"]),
+            ))?;
+        }
         let estimator = sim.estimator_enabled();
         let named = |names: &[&str], with_estimate: bool| -> Vec<String> {
             let n = if with_estimate {
@@ -268,6 +292,18 @@ impl Recorder {
         e(per_rotor("signals/thrust_n", &|r| r.thrust_n))?;
         e(per_rotor("signals/ge_factor", &|r| r.ge_factor))?;
         e(per_rotor("signals/omega_rad_s", &|r| r.omega_rad_s))?;
+        if let Some(f) = &s.flight {
+            let err = [0, 1, 2].map(|i| f.position_m[i] - f.position_ref_m[i]);
+            e(rec.log("signals/position_error_m", &rerun::Scalars::new(err)))?;
+            e(rec.log(
+                "signals/battery",
+                &rerun::Scalars::new([f.soc, f.battery_current_a / 10.0]),
+            ))?;
+            e(rec.log(
+                "signals/power_draw_w",
+                &rerun::Scalars::single(f.power_draw_w),
+            ))?;
+        }
         if let Some(l) = &s.link {
             e(rec.log("signals/coupling_k", &rerun::Scalars::single(l.k)))?;
             e(rec.log(

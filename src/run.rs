@@ -43,6 +43,7 @@ pub fn run(world: &World, model: &Model, opts: &RunOptions) -> Result<RunOutcome
                 &dir.join("timeseries.csv"),
                 n_rotors,
                 sim.sample().link.is_some(),
+                sim.sample().flight.is_some(),
             )?)
         }
         None => None,
@@ -62,6 +63,16 @@ pub fn run(world: &World, model: &Model, opts: &RunOptions) -> Result<RunOutcome
     let spec = &world.spec;
     let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
     let mut acc = MetricsAccumulator::new(&spec.metrics.steady_windows_s, n_rotors);
+    let mut laps = sim.trajectory().map(|t| {
+        crate::output::LapAccumulator::new(crate::output::LapConfig {
+            lap_times_s: t.lap_times_s.clone(),
+            usable_ah: sim
+                .batteries()
+                .map(|(b, _)| b.discharge_fraction * b.capacity_ah),
+            target_gap_m: spec.metrics.target_gap_m,
+            cruise_min_height_m: spec.metrics.cruise_min_height_m,
+        })
+    });
     let bar = if opts.progress {
         let b = indicatif::ProgressBar::new(total_steps);
         b.set_style(
@@ -81,6 +92,9 @@ pub fn run(world: &World, model: &Model, opts: &RunOptions) -> Result<RunOutcome
     let mut k = 0u64;
     loop {
         acc.add(sim.sample());
+        if let Some(l) = laps.as_mut() {
+            l.add(sim.sample());
+        }
         if let Some(c) = csv.as_mut().filter(|_| k.is_multiple_of(dec)) {
             c.row(sim.sample())?;
         }
@@ -110,13 +124,24 @@ pub fn run(world: &World, model: &Model, opts: &RunOptions) -> Result<RunOutcome
     if let Some(r) = recorder {
         r.finish()?;
     }
-    let metrics = acc.finish(RunInfo {
+    let mut metrics = acc.finish(RunInfo {
         steps: sim.steps(),
         dt_s: sim.dt_s(),
         sim_time_s: sim.time_s(),
         wall_time_s: wall,
         error: error.as_ref().map(|e| e.to_string()),
     });
+    if let Some(l) = &laps {
+        let (lap_metrics, with, without) = l.finish();
+        metrics.energy_positive_laps = lap_metrics
+            .iter()
+            .rev()
+            .find(|l| l.completed)
+            .map(|l| l.discharged_ah <= 0.0);
+        metrics.laps = lap_metrics;
+        metrics.endurance_with_charging_min = with;
+        metrics.endurance_without_charging_min = without;
+    }
     if let Some(dir) = &opts.out_dir {
         metrics.write(&dir.join("metrics.json"))?;
     }

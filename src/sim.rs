@@ -93,6 +93,52 @@ pub struct Sample {
     pub rotors: Vec<RotorSample>,
     /// The inductive link (held between coupling evaluations), when the world has coils.
     pub link: Option<crate::link::LinkSample>,
+    /// Free-flying vehicles: position, attitude, energy.
+    pub flight: Option<FlightSample>,
+}
+
+/// What a free-flying vehicle adds to a sample.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FlightSample {
+    /// Body origin in the world, m.
+    pub position_m: [f64; 3],
+    /// Its velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// Reference position, m.
+    pub position_ref_m: [f64; 3],
+    /// Roll, pitch, yaw (Z-Y-X), rad.
+    pub rpy_rad: [f64; 3],
+    /// Estimated roll (plane fit), rad.
+    pub roll_est_rad: f64,
+    /// Lap of the trajectory (from 0).
+    pub lap: u32,
+    /// Whether every rotor is in ground effect: its true height is below the estimator's
+    /// ceiling (the region where the estimator is scored).
+    pub in_ge: bool,
+    /// The plane through the rotors' true heights: height of the hub centroid, m (the truth the
+    /// four-rotor estimator is scored against).
+    pub z_plane_m: f64,
+    /// Electrical power drawn from the battery, W.
+    pub power_draw_w: f64,
+    /// Battery current (dC/dt), A; negative while charging.
+    pub battery_current_a: f64,
+    /// Discharged capacity, Ah.
+    pub discharged_ah: f64,
+    /// Discharged capacity of the same flight without charging, Ah.
+    pub discharged_no_charge_ah: f64,
+    /// State of charge.
+    pub soc: f64,
+}
+
+/// The free-flying vehicle's runtime.
+struct QuadRuntime {
+    controller: crate::quad::QuadController,
+    trajectory: crate::quad::Trajectory,
+    plane: crate::quad::PlaneFit,
+    battery: Option<(crate::battery::Battery, crate::battery::Battery)>,
+    esc_efficiency: f64,
+    avionics_power_w: f64,
+    yaw_ref: f64,
 }
 
 struct Rotor {
@@ -184,6 +230,7 @@ pub struct Simulation {
     est_rates: EstimateRates,
     scratch: [Vec<f64>; 3],
     link: Option<LinkRuntime>,
+    quad: Option<QuadRuntime>,
     sample: Sample,
 }
 
@@ -326,7 +373,7 @@ impl Simulation {
 
         // The vehicle, as multibody joints.
         let options = UrdfLoaderOptions {
-            make_roots_fixed: true,
+            make_roots_fixed: matches!(model.kind, VehicleKind::Bench { .. }),
             collider_blueprint: ColliderBuilder::default().density(0.0).collision_groups(
                 InteractionGroups::new(VEHICLE_GROUP, WORLD_GROUP, InteractionTestMode::And),
             ),
@@ -378,13 +425,17 @@ impl Simulation {
             .collect();
 
         // Joint damping from <dynamics>, and the start coordinates.
-        let VehicleKind::Bench {
-            beam_link,
-            lift_joint,
-            pitch_joint,
-            nominal_mass_kg,
-            nominal_pitch_inertia_kg_m2,
-        } = &model.kind;
+        let (beam_link, nominal_mass, nominal_pitch_inertia) = model.kind.reference();
+        let (nominal_mass_kg, nominal_pitch_inertia_kg_m2) =
+            (&nominal_mass, &nominal_pitch_inertia);
+        let (lift_joint, pitch_joint) = match &model.kind {
+            VehicleKind::Bench {
+                lift_joint,
+                pitch_joint,
+                ..
+            } => (lift_joint.as_str(), pitch_joint.as_str()),
+            VehicleKind::Quadrotor { .. } => ("", ""),
+        };
         let mut start_disp: Option<(MultibodyJointHandle, Vec<Real>)> = None;
         for (k, jh) in handles.joints.iter().enumerate() {
             let Some(handle) = jh.joint else { continue };
@@ -535,6 +586,82 @@ impl Simulation {
                     world.spec.gravity_m_s2,
                 )
             });
+        let quad = match &model.kind {
+            VehicleKind::Bench { .. } => None,
+            VehicleKind::Quadrotor {
+                nominal_mass_kg,
+                nominal_inertia_kg_m2,
+                esc_efficiency,
+                avionics_power_w,
+                ..
+            } => {
+                let traj_spec = world.spec.trajectory.as_ref().ok_or_else(|| {
+                    world.invalid("trajectory", "a free-flying vehicle needs a [trajectory]")
+                })?;
+                if world.spec.control.feedback == Feedback::Estimate {
+                    return Err(world.invalid(
+                        "control.feedback",
+                        "\"estimate\" is available for the bench only; the quadrotor flies on truth",
+                    ));
+                }
+                // Start at the first waypoint, at rest.
+                let start = traj_spec.waypoints[0].position_m;
+                let body = &mut physics.bodies[beam];
+                body.set_translation(
+                    Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
+                    true,
+                );
+                let com = body.local_center_of_mass();
+                let hubs: Vec<[f64; 3]> = rotors
+                    .iter()
+                    .map(|r| {
+                        let h = r.hub_local - com;
+                        [h.x as f64, h.y as f64, h.z as f64]
+                    })
+                    .collect();
+                let spins: Vec<f64> = rotors.iter().map(|r| r.spin).collect();
+                let cq_cf = rotors[0].propeller.c_q / rotors[0].propeller.c_f;
+                let controller = crate::quad::QuadController::new(
+                    world.spec.control.quad(),
+                    *nominal_mass_kg,
+                    *nominal_inertia_kg_m2,
+                    world.spec.gravity_m_s2,
+                    &hubs,
+                    &spins,
+                    cq_cf,
+                )
+                .ok_or_else(|| {
+                    model_err(model, "rotor", "the four rotors' allocation is singular")
+                })?;
+                let centroid = hubs
+                    .iter()
+                    .fold([0.0; 2], |a, h| [a[0] + h[0] / 4.0, a[1] + h[1] / 4.0]);
+                let xy: Vec<[f64; 2]> = hubs
+                    .iter()
+                    .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
+                    .collect();
+                let plane = crate::quad::PlaneFit::new(&xy)
+                    .ok_or_else(|| model_err(model, "rotor", "rotor hubs are collinear"))?;
+                let battery = world.spec.battery.map(|b| {
+                    let law = crate::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
+                    let v0 = b.nominal_voltage_v.unwrap_or(3.7 * b.cells_series as f64);
+                    let mut pack =
+                        crate::battery::Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
+                    pack.charge_efficiency = b.charge_efficiency;
+                    pack.soc_ceiling = b.soc_ceiling;
+                    (pack.clone(), pack)
+                });
+                Some(QuadRuntime {
+                    controller,
+                    trajectory: crate::quad::Trajectory::new(traj_spec),
+                    plane,
+                    battery,
+                    esc_efficiency: *esc_efficiency,
+                    avionics_power_w: *avionics_power_w,
+                    yaw_ref: 0.0,
+                })
+            }
+        };
         let link = match link {
             Some(l) => {
                 let body = body_of(&l.receiver_link)?;
@@ -578,6 +705,7 @@ impl Simulation {
             est_rates: EstimateRates::default(),
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             link,
+            quad,
             sample: Sample {
                 rotors: vec![RotorSample::default(); n],
                 ..Default::default()
@@ -723,6 +851,39 @@ impl Simulation {
         s.pitch_rate_rad_s = pitch_rate;
         s.z_ref_m = schedule_value(&self.z_segments, self.z0, t);
         s.pitch_ref_rad = schedule_value(&self.pitch_segments, self.pitch0, t);
+        if let Some(q) = &self.quad {
+            let body = &self.physics.bodies[self.beam];
+            let p = body.translation();
+            let v = body.velocity_at_point(p);
+            let rot = body.rotation();
+            let (xa, ya, za) = (rot * Vector::X, rot * Vector::Y, rot * Vector::Z);
+            let roll = (ya.z as f64).atan2(za.z as f64);
+            let yaw = (xa.y as f64).atan2(xa.x as f64);
+            let r = q.trajectory.sample(t);
+            let ceiling = self
+                .estimator
+                .as_ref()
+                .map_or(self.cutoff_m, |e| e.ceiling_m());
+            let mut heights = [0.0; 4];
+            let mut in_ge = true;
+            for (h, rs) in heights.iter_mut().zip(&s.rotors) {
+                *h = rs.height_m;
+                in_ge &= rs.surface_hit && rs.height_m < ceiling;
+            }
+            let (z_plane, _, _) = q.plane.fit(&heights);
+            let f = s.flight.get_or_insert_with(FlightSample::default);
+            f.in_ge = in_ge;
+            f.z_plane_m = z_plane;
+            f.position_m = v3(p);
+            f.velocity_m_s = v3(v);
+            f.rpy_rad = [roll, pitch, yaw];
+            f.position_ref_m = r.position_m;
+            f.lap = r.lap;
+            // The altitude reference as a height of the hub centroid above the surface below,
+            // so that z − z_ref is the altitude error.
+            s.z_ref_m = r.position_m[2] - p.z as f64 + z;
+            s.pitch_ref_rad = pitch;
+        }
     }
 
     /// Advances the simulation by one physics step. On divergence the state is left as it was
@@ -734,6 +895,38 @@ impl Simulation {
         {
             let ctl_dt = dt * self.control_every as f64;
             self.estimate(ctl_dt);
+            if self.quad.is_some() {
+                self.control_quad(ctl_dt);
+            } else {
+                self.control_bench(ctl_dt);
+            }
+        }
+        self.actuate_and_fly(dt)
+    }
+
+    fn control_quad(&mut self, ctl_dt: f64) {
+        let Some(q) = self.quad.as_mut() else { return };
+        let body = &self.physics.bodies[self.beam];
+        let w_body = body.rotation().inverse() * body.angvel();
+        let Some(f) = &self.sample.flight else { return };
+        let state = crate::quad::QuadState {
+            position_m: f.position_m,
+            velocity_m_s: f.velocity_m_s,
+            rpy_rad: f.rpy_rad,
+            rates_rad_s: v3(w_body),
+        };
+        let r = q.trajectory.sample(self.sample.t_s);
+        let cmd = q.controller.update(&state, &r, q.yaw_ref, ctl_dt);
+        for (i, rotor) in self.rotors.iter().enumerate() {
+            let rs = &mut self.sample.rotors[i];
+            rs.thrust_ref_n = cmd.rotor_thrust_n[i];
+            rs.thrust_req_n = cmd.rotor_thrust_required_n[i];
+            rs.omega_ref_rad_s = rotor.propeller.omega_for_thrust(cmd.rotor_thrust_n[i]);
+        }
+    }
+
+    fn control_bench(&mut self, ctl_dt: f64) {
+        {
             let s = &self.sample;
             let on_estimate =
                 self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
@@ -775,6 +968,9 @@ impl Simulation {
                 rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
             }
         }
+    }
+
+    fn actuate_and_fly(&mut self, dt: f64) -> Result<()> {
         // Actuate and aerodynamics.
         for (i, r) in self.rotors.iter_mut().enumerate() {
             let rs = &mut self.sample.rotors[i];
@@ -828,7 +1024,43 @@ impl Simulation {
         {
             self.couple();
         }
+        self.energy(dt);
         Ok(())
+    }
+
+    /// Free flyers: the electrical power the motors, ESCs and avionics draw, the received power,
+    /// and the battery (with a twin that is never charged, for the endurance without charging).
+    fn energy(&mut self, dt: f64) {
+        let Some(q) = self.quad.as_mut() else { return };
+        let motors: f64 = self
+            .rotors
+            .iter()
+            .map(|r| r.motor.electrical_power_w().max(0.0))
+            .sum();
+        let draw = motors / q.esc_efficiency + q.avionics_power_w;
+        let received = self.sample.link.map_or(0.0, |l| l.power.load_w);
+        let Some(f) = self.sample.flight.as_mut() else {
+            return;
+        };
+        f.power_draw_w = draw;
+        if let Some((pack, twin)) = q.battery.as_mut() {
+            pack.step(draw - received, dt);
+            twin.step(draw, dt);
+            f.battery_current_a = pack.current_a();
+            f.discharged_ah = pack.discharged_ah();
+            f.discharged_no_charge_ah = twin.discharged_ah();
+            f.soc = pack.state_of_charge();
+        }
+    }
+
+    /// The battery and its never-charged twin, for free flyers with a `[battery]`.
+    pub fn batteries(&self) -> Option<(&crate::battery::Battery, &crate::battery::Battery)> {
+        self.quad.as_ref()?.battery.as_ref().map(|(a, b)| (a, b))
+    }
+
+    /// The trajectory of a free flyer.
+    pub fn trajectory(&self) -> Option<&crate::quad::Trajectory> {
+        self.quad.as_ref().map(|q| &q.trajectory)
     }
 
     /// Evaluates the inductive link at the receiver's current pose.
@@ -873,7 +1105,19 @@ impl Simulation {
             wref[i] = r.omega_ref_rad_s;
         }
         est.update(meas, req, wref, ctl_dt);
-        let (z, pitch) = est.altitude_pitch();
+        let (z, pitch) = match &self.quad {
+            Some(q) => {
+                for (h, e) in meas.iter_mut().zip(&est.rotors) {
+                    *h = e.height_m;
+                }
+                let (z, roll, pitch) = q.plane.fit(meas);
+                if let Some(f) = self.sample.flight.as_mut() {
+                    f.roll_est_rad = roll;
+                }
+                (z, pitch)
+            }
+            None => est.altitude_pitch(),
+        };
         if let Some(o) = self.observer.as_mut() {
             est.predicted_speeds(wref);
             o.update(wref, est.nominal(), z, pitch, ctl_dt);
@@ -964,4 +1208,8 @@ fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
             }
         })
         .collect()
+}
+
+fn model_err(model: &Model, field: &str, message: &str) -> Error {
+    Error::invalid(&model.sidecar_path, field, message)
 }

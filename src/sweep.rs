@@ -122,7 +122,7 @@ fn scalars(v: &serde_json::Value) -> BTreeMap<String, f64> {
                 serde_json::Value::Null => {
                     out.insert(k.clone(), f64::NAN);
                 }
-                serde_json::Value::Array(items) if k != "steady_windows_s" => {
+                serde_json::Value::Array(items) if k != "steady_windows_s" && k != "laps" => {
                     for (i, it) in items.iter().enumerate() {
                         out.insert(format!("{k}_w{i}"), it.as_f64().unwrap_or(f64::NAN));
                     }

@@ -65,8 +65,15 @@ pub struct WorldSpec {
     /// Controllers.
     #[serde(default)]
     pub control: Control,
-    /// Reference schedule.
+    /// Reference schedule (the bench).
+    #[serde(default)]
     pub reference: Reference,
+    /// Waypoint trajectory (free-flying vehicles).
+    #[serde(default)]
+    pub trajectory: Option<crate::quad::TrajectorySpec>,
+    /// The battery the vehicle flies on (free-flying vehicles).
+    #[serde(default)]
+    pub battery: Option<BatteryWorldSpec>,
     /// Windows for the steady-state metrics.
     #[serde(default)]
     pub metrics: MetricsSpec,
@@ -212,6 +219,30 @@ pub struct Control {
     /// Cutoff of a disturbance observer on the pitch loop, rad/s; 0 (the paper) turns it off.
     #[serde(default)]
     pub pitch_dob_cutoff_rad_s: f64,
+    /// Quadrotor: triple pole of the horizontal position loops, rad/s.
+    #[serde(default = "d_pos_pole")]
+    pub position_pole_rad_s: f64,
+    /// Quadrotor: double pole of roll and pitch, rad/s.
+    #[serde(default = "d_att_pole")]
+    pub attitude_pole_rad_s: f64,
+    /// Quadrotor: double pole of yaw, rad/s.
+    #[serde(default = "d_yaw_pole")]
+    pub yaw_pole_rad_s: f64,
+    /// Quadrotor: tilt limit, rad.
+    #[serde(default = "d_tilt")]
+    pub max_tilt_rad: f64,
+}
+fn d_pos_pole() -> f64 {
+    2.0
+}
+fn d_att_pole() -> f64 {
+    20.0
+}
+fn d_yaw_pole() -> f64 {
+    5.0
+}
+fn d_tilt() -> f64 {
+    0.35
 }
 fn d_switch() -> f64 {
     5.0
@@ -227,6 +258,17 @@ fn d_dob() -> f64 {
 }
 
 impl Control {
+    /// The quadrotor controller's gains.
+    pub fn quad(&self) -> crate::quad::QuadGains {
+        crate::quad::QuadGains {
+            position_pole_rad_s: self.position_pole_rad_s,
+            altitude_pole_rad_s: self.altitude_pole_rad_s,
+            attitude_pole_rad_s: self.attitude_pole_rad_s,
+            yaw_pole_rad_s: self.yaw_pole_rad_s,
+            max_tilt_rad: self.max_tilt_rad,
+        }
+    }
+
     /// The bench controllers' gains.
     pub fn bench(&self) -> BenchControlParams {
         BenchControlParams {
@@ -247,6 +289,10 @@ impl Default for Control {
             pitch_pole_rad_s: d_pitch_pole(),
             dob_cutoff_rad_s: d_dob(),
             pitch_dob_cutoff_rad_s: 0.0,
+            position_pole_rad_s: d_pos_pole(),
+            attitude_pole_rad_s: d_att_pole(),
+            yaw_pole_rad_s: d_yaw_pole(),
+            max_tilt_rad: d_tilt(),
         }
     }
 }
@@ -265,8 +311,45 @@ pub struct Segment {
     pub ramp_s: f64,
 }
 
+/// `[battery]` of a world: the pack the simulation integrates (paper 001's law).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatteryWorldSpec {
+    /// Cells in series.
+    pub cells_series: u32,
+    /// Nominal capacity, Ah.
+    pub capacity_ah: f64,
+    /// Nominal voltage, V (default 3.7 V a cell).
+    #[serde(default)]
+    pub nominal_voltage_v: Option<f64>,
+    /// Discharge fraction K.
+    #[serde(default = "d_k")]
+    pub discharge_fraction: f64,
+    /// Fraction of charging power stored.
+    #[serde(default = "d_eta_c")]
+    pub charge_efficiency: f64,
+    /// Highest state of charge charging reaches.
+    #[serde(default = "d_one_f")]
+    pub soc_ceiling: f64,
+    /// Pack temperature for eqs. (21)–(25), °C.
+    #[serde(default = "d_temp")]
+    pub temperature_c: f64,
+}
+fn d_k() -> f64 {
+    0.8
+}
+fn d_eta_c() -> f64 {
+    0.9
+}
+fn d_one_f() -> f64 {
+    1.0
+}
+fn d_temp() -> f64 {
+    23.0
+}
+
 /// The reference schedule.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     /// Altitude reference segments (start value: `start.z_m`).
@@ -316,13 +399,35 @@ pub fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
     0.0
 }
 
-/// Steady-state windows.
-#[derive(Debug, Clone, Default, Deserialize)]
+/// Steady-state windows and flight-metric settings.
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MetricsSpec {
     /// `[start, end]` pairs in seconds.
     #[serde(default)]
     pub steady_windows_s: Vec<[f64; 2]>,
+    /// The coil gap the flight aims at over the pads (for `gap_rmse_m`), m.
+    #[serde(default = "d_target_gap")]
+    pub target_gap_m: f64,
+    /// Samples whose reference is at least this high count as cruise, m.
+    #[serde(default = "d_cruise")]
+    pub cruise_min_height_m: f64,
+}
+fn d_target_gap() -> f64 {
+    0.1
+}
+fn d_cruise() -> f64 {
+    1.0
+}
+
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self {
+            steady_windows_s: Vec::new(),
+            target_gap_m: d_target_gap(),
+            cruise_min_height_m: d_cruise(),
+        }
+    }
 }
 
 /// Output decimation.
@@ -424,6 +529,48 @@ impl World {
             .map_err(|m| self.invalid("control.dob_cutoff_rad_s", m))?;
         crate::model::non_negative(s.control.pitch_dob_cutoff_rad_s)
             .map_err(|m| self.invalid("control.pitch_dob_cutoff_rad_s", m))?;
+        for (k, v) in [
+            ("control.position_pole_rad_s", s.control.position_pole_rad_s),
+            ("control.attitude_pole_rad_s", s.control.attitude_pole_rad_s),
+            ("control.yaw_pole_rad_s", s.control.yaw_pole_rad_s),
+            ("control.max_tilt_rad", s.control.max_tilt_rad),
+        ] {
+            pos(k, v)?;
+        }
+        if let Some(t) = &s.trajectory {
+            if t.waypoints.len() < 2 {
+                return Err(self.invalid("trajectory.waypoints", "needs at least two waypoints"));
+            }
+            for (i, w) in t.waypoints.iter().enumerate() {
+                if w.position_m.iter().any(|v| !v.is_finite())
+                    || !(w.speed_m_s.is_finite() && w.speed_m_s > 0.0)
+                    || !(w.hold_s.is_finite() && w.hold_s >= 0.0)
+                {
+                    return Err(self.invalid(
+                        &format!("trajectory.waypoints[{i}]"),
+                        "position must be finite, speed_m_s > 0, hold_s ≥ 0",
+                    ));
+                }
+            }
+            if t.laps == 0 {
+                return Err(self.invalid("trajectory.laps", "must be ≥ 1"));
+            }
+        }
+        if let Some(b) = &s.battery {
+            if b.cells_series == 0 {
+                return Err(self.invalid("battery.cells_series", "must be ≥ 1"));
+            }
+            pos("battery.capacity_ah", b.capacity_ah)?;
+            for (k, v) in [
+                ("battery.discharge_fraction", b.discharge_fraction),
+                ("battery.charge_efficiency", b.charge_efficiency),
+                ("battery.soc_ceiling", b.soc_ceiling),
+            ] {
+                if !(v > 0.0 && v <= 1.0) {
+                    return Err(self.invalid(k, format!("must be in (0, 1], got {v}")));
+                }
+            }
+        }
         s.estimator
             .validate()
             .map_err(|(k, m)| self.invalid(&format!("estimator.{k}"), m))?;

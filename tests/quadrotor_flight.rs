@@ -1,0 +1,182 @@
+//! The quadrotor and the in-flight charging mission: hover power against paper 001's
+//! prediction, the four-rotor estimator, per-rotor rays over a pad edge, energy bookkeeping,
+//! and the patrol of paper 000's Fig. 1.
+
+mod common;
+
+use dronecoil::run::{RunOptions, run};
+
+fn columns(csv: &str) -> (Vec<String>, Vec<Vec<f64>>) {
+    let mut lines = csv.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+fn col(header: &[String], name: &str) -> usize {
+    header
+        .iter()
+        .position(|h| h == name)
+        .unwrap_or_else(|| panic!("no column {name}"))
+}
+
+#[test]
+fn hover_battery_power_agrees_with_paper_001_sizing() {
+    let dir = tempfile::tempdir().unwrap();
+    let model = common::path("models/quadrotor.urdf");
+    let world = dir.path().join("hover.toml");
+    std::fs::write(
+        &world,
+        format!(
+            "model = {model:?}\nduration_s = 12.0\n[battery]\ncells_series = 4\ncapacity_ah = 5.2\n\
+             [trajectory]\nwaypoints = [{{ position_m = [0.0, 0.0, 4.0], speed_m_s = 1.0 }}, \
+             {{ position_m = [0.0, 0.0, 4.0], speed_m_s = 1.0 }}]\nstart_hold_s = 20.0\n"
+        ),
+    )
+    .unwrap();
+    let w = dronecoil::world::World::load(&world).unwrap();
+    let m = dronecoil::model::Model::load(&w.model_path()).unwrap();
+    let mut sim = dronecoil::sim::Simulation::new(&w, &m).unwrap();
+    let (mut sum, mut n) = (0.0, 0);
+    while sim.time_s() < 12.0 {
+        sim.step().unwrap();
+        if sim.time_s() > 6.0 {
+            let s = sim.sample();
+            assert!(
+                s.rotors.iter().all(|r| r.ge_factor < 1.0001),
+                "out of ground effect"
+            );
+            sum += s.flight.unwrap().power_draw_w;
+            n += 1;
+        }
+    }
+    let simulated = sum / n as f64;
+    let v =
+        dronecoil::vehicle::Vehicle::load(&common::path("models/vehicles/quadrotor.toml")).unwrap();
+    let predicted = dronecoil::sizing::report(&v).hover.battery_power_w;
+    assert!(
+        (simulated / predicted - 1.0).abs() < 0.10,
+        "simulated {simulated:.1} W, paper 001 predicts {predicted:.1} W"
+    );
+}
+
+fn hover_pad_csv() -> (tempfile::TempDir, dronecoil::output::Metrics) {
+    let (world, model) = common::load("quad_hover_pad.toml", &[("output.decimation", "1")]);
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        ..Default::default()
+    };
+    let out = run(&world, &model, &opts).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    (dir, out.metrics)
+}
+
+#[test]
+fn hover_over_a_pad_estimates_pass_its_edge_and_account_for_energy() {
+    let (dir, metrics) = hover_pad_csv();
+    let text = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let (h, rows) = columns(&text);
+    let (t, z, z_est) = (col(&h, "t_s"), col(&h, "z_m"), col(&h, "z_est_m"));
+    let (roll, roll_est) = (col(&h, "roll_rad"), col(&h, "roll_est_rad"));
+    let (pitch, pitch_est) = (col(&h, "pitch_rad"), col(&h, "pitch_est_rad"));
+    // 1. Hover at the 0.1 m gap (8–20 s), noise off: within 5 mm and 0.01 rad.
+    let hover: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| r[t] >= 8.0 && r[t] <= 20.0)
+        .collect();
+    assert!(hover.len() > 10_000);
+    for r in &hover {
+        assert!(
+            (r[z_est] - r[z]).abs() < 5e-3,
+            "t = {}: z_est {} vs {}",
+            r[t],
+            r[z_est],
+            r[z]
+        );
+        assert!((r[roll_est] - r[roll]).abs() < 0.01);
+        assert!((r[pitch_est] - r[pitch]).abs() < 0.01);
+    }
+    let gap = col(&h, "gap_m");
+    assert!(hover.iter().all(|r| (r[gap] - 0.1).abs() < 1e-3));
+    // 2. Passing the edge: rotors 1 and 2 (y = +0.18 m) leave the 3 cm slab first.
+    let (h1, h4) = (col(&h, "rotor1_height_m"), col(&h, "rotor4_height_m"));
+    let split: Vec<&Vec<f64>> = rows
+        .iter()
+        .filter(|r| (r[h1] - r[h4]).abs() > 0.02)
+        .collect();
+    assert!(
+        !split.is_empty(),
+        "the pass never put one rotor over the edge"
+    );
+    for r in &split {
+        // Over flat ground the two would differ by the roll alone: h1 − h4 = 2a·cos θ·sin φ
+        // (rotors 1 and 4 are at y = ±a); over the edge, by the slab's 3 cm more.
+        let tilt = 2.0 * 0.1767767 * r[pitch].cos() * r[roll].sin();
+        let d = r[h1] - r[h4] - tilt;
+        assert!(
+            (d - 0.03).abs() < 1e-3,
+            "t = {}: {} vs {}",
+            r[t],
+            r[h1],
+            r[h4]
+        );
+    }
+    // 3. Bookkeeping: the discharged capacity is the integral of the battery current, and the
+    //    received energy the integral of the received power.
+    let (i_col, c_col, p_col) = (
+        col(&h, "battery_current_a"),
+        col(&h, "discharged_ah"),
+        col(&h, "p_received_w"),
+    );
+    let (mut charge_ah, mut energy_j) = (0.0, 0.0);
+    for w in rows.windows(2) {
+        let dt = w[1][t] - w[0][t];
+        charge_ah += w[1][i_col] * dt / 3600.0;
+        energy_j += w[0][p_col] * dt;
+    }
+    let c_final = rows.last().unwrap()[c_col];
+    assert!(
+        (charge_ah / c_final - 1.0).abs() < 1e-3,
+        "∫I dt = {charge_ah} Ah, C = {c_final} Ah"
+    );
+    let e = metrics.energy_received_total_j.unwrap();
+    assert!(
+        e > 0.0 && (energy_j / e - 1.0).abs() < 1e-3,
+        "∫P dt = {energy_j} J vs {e} J"
+    );
+}
+
+#[test]
+fn patrol_flies_its_laps_and_charges_on_every_one() {
+    let (world, model) = common::load("quad_patrol.toml", &[]);
+    let out = run(&world, &model, &RunOptions::default()).unwrap();
+    assert!(out.error.is_none(), "{:?}", out.error);
+    let m = &out.metrics;
+    assert_eq!(m.laps.len(), 3);
+    for l in &m.laps {
+        assert!(l.completed, "lap {} not completed", l.lap);
+        let cruise = l.cruise_track_rmse_m.unwrap();
+        assert!(cruise < 0.1, "lap {}: cruise tracking {cruise} m", l.lap);
+        let gap = l.gap_rmse_m.unwrap();
+        assert!(
+            gap < 0.01,
+            "lap {}: gap error {gap} m RMS over the pads",
+            l.lap
+        );
+        assert!(l.energy_received_j > 0.0, "lap {} received nothing", l.lap);
+        assert!(l.time_over_pads_s > 1.0);
+        assert!(l.k_mean.unwrap() > 0.05 && l.k_min.unwrap() >= 0.05);
+        assert!(l.z_est_rmsd_m.is_some() && l.roll_est_rmsd_rad.is_some());
+    }
+    let (with, without) = (
+        m.endurance_with_charging_min,
+        m.endurance_without_charging_min.unwrap(),
+    );
+    assert!(
+        with.is_none_or(|w| w > without),
+        "charging must extend the endurance"
+    );
+}
