@@ -55,7 +55,7 @@ impl CsvWriter {
         }
         if flight {
             header.push_str(
-                ",x_m,y_m,z_world_m,x_ref_m,y_ref_m,z_world_ref_m,roll_rad,roll_est_rad,yaw_rad,lap,in_ge,p_draw_w,battery_current_a,discharged_ah,soc",
+                ",x_m,y_m,z_world_m,x_ref_m,y_ref_m,z_world_ref_m,roll_rad,roll_est_rad,yaw_rad,lap,in_ge,fb_estimate,p_draw_w,battery_current_a,discharged_ah,soc",
             );
         }
         header.push('\n');
@@ -118,7 +118,7 @@ impl CsvWriter {
                 let f = s.flight.unwrap_or_default();
                 write!(
                     o,
-                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{:.6e},{:.6e},{:.9e},{:.6e}",
+                    ",{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{},{},{},{:.6e},{:.6e},{:.9e},{:.6e}",
                     f.position_m[0],
                     f.position_m[1],
                     f.position_m[2],
@@ -130,6 +130,7 @@ impl CsvWriter {
                     f.rpy_rad[2],
                     f.lap,
                     u8::from(f.in_ge),
+                    u8::from(f.fb_estimate),
                     f.power_draw_w,
                     f.battery_current_a,
                     f.discharged_ah,

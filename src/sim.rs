@@ -126,6 +126,8 @@ pub struct FlightSample {
     pub discharged_ah: f64,
     /// Discharged capacity of the same flight without charging, Ah.
     pub discharged_no_charge_ah: f64,
+    /// Whether the height, roll and pitch fed back this step came from the currents (else truth).
+    pub fb_estimate: bool,
     /// State of charge.
     pub soc: f64,
 }
@@ -139,7 +141,25 @@ struct QuadRuntime {
     esc_efficiency: f64,
     avionics_power_w: f64,
     yaw_ref: f64,
+    filter: HeightFilter,
+    hub_centroid_z_m: f64,
 }
+
+/// The quadrotor's feedback on the estimate: height above the surface, roll and pitch from the
+/// current-based plane fit, propagated between corrections by the vertical velocity and the body
+/// rates (inertial sensors, "truth elsewhere"): `x' = rate + L*(x_meas - x)` per component. It
+/// starts from the truth when the rotors enter ground effect (the estimator unsaturated) and
+/// hands back to the truth when they leave it.
+#[derive(Debug, Clone, Copy, Default)]
+struct HeightFilter {
+    z_m: f64,
+    roll_rad: f64,
+    pitch_rad: f64,
+    active: bool,
+}
+
+/// Correction bandwidth of [`HeightFilter`], rad/s.
+const HEIGHT_FILTER_RAD_S: f64 = 1.0;
 
 struct Rotor {
     name: String,
@@ -598,10 +618,10 @@ impl Simulation {
                 let traj_spec = world.spec.trajectory.as_ref().ok_or_else(|| {
                     world.invalid("trajectory", "a free-flying vehicle needs a [trajectory]")
                 })?;
-                if world.spec.control.feedback == Feedback::Estimate {
+                if world.spec.control.feedback == Feedback::Estimate && !est_spec.enabled {
                     return Err(world.invalid(
                         "control.feedback",
-                        "\"estimate\" is available for the bench only; the quadrotor flies on truth",
+                        "\"estimate\" needs estimator.enabled = true",
                     ));
                 }
                 // Start at the first waypoint, at rest.
@@ -659,6 +679,8 @@ impl Simulation {
                     esc_efficiency: *esc_efficiency,
                     avionics_power_w: *avionics_power_w,
                     yaw_ref: 0.0,
+                    filter: HeightFilter::default(),
+                    hub_centroid_z_m: hubs.iter().map(|h| h[2]).sum::<f64>() / 4.0 + com.z as f64,
                 })
             }
         };
@@ -798,6 +820,22 @@ impl Simulation {
         )
     }
 
+    fn cast_down_from(&self, origin: Vector, max_m: f64) -> Option<f64> {
+        let filter = QueryFilter::default().groups(InteractionGroups::new(
+            Group::ALL,
+            WORLD_GROUP,
+            InteractionTestMode::And,
+        ));
+        let qp = self.physics.broad_phase.as_query_pipeline(
+            self.physics.narrow_phase.query_dispatcher(),
+            &self.physics.bodies,
+            &self.physics.colliders,
+            filter,
+        );
+        qp.cast_ray(&Ray::new(origin, -Vector::Z), max_m as Real, true)
+            .map(|(_, toi)| toi as f64)
+    }
+
     fn cast_down(&self, origin: Vector, dir: Vector) -> Option<f64> {
         let filter = QueryFilter::default().groups(InteractionGroups::new(
             Group::ALL,
@@ -905,16 +943,63 @@ impl Simulation {
     }
 
     fn control_quad(&mut self, ctl_dt: f64) {
-        let Some(q) = self.quad.as_mut() else { return };
         let body = &self.physics.bodies[self.beam];
         let w_body = body.rotation().inverse() * body.angvel();
-        let Some(f) = &self.sample.flight else { return };
-        let state = crate::quad::QuadState {
+        let on_estimate =
+            self.feedback == Feedback::Estimate && self.sample.t_s >= self.estimate_feedback_from_s;
+        let in_ge_est = self.estimator.as_ref().is_some_and(|e| !e.any_saturated());
+        // The surface under the hub centroid, from the map (a ray from high above at the
+        // vehicle's horizontal position): the estimate is a height above it.
+        let elevation = if on_estimate {
+            let mut c = Vector::ZERO;
+            for r in &self.sample.rotors {
+                c += Vector::new(r.hub_world_m[0] as Real, r.hub_world_m[1] as Real, 0.0);
+            }
+            c /= self.sample.rotors.len() as Real;
+            let top = 100.0;
+            self.cast_down_from(Vector::new(c.x, c.y, top as Real), 2.0 * top)
+                .map_or(0.0, |d| top - d)
+        } else {
+            0.0
+        };
+        let (z_est, pitch_est, z_true) = (
+            self.sample.z_est_m,
+            self.sample.pitch_est_rad,
+            self.sample.z_m,
+        );
+        let Some(q) = self.quad.as_mut() else { return };
+        let Some(f) = self.sample.flight.as_mut() else {
+            return;
+        };
+        let mut state = crate::quad::QuadState {
             position_m: f.position_m,
             velocity_m_s: f.velocity_m_s,
             rpy_rad: f.rpy_rad,
             rates_rad_s: v3(w_body),
         };
+        f.fb_estimate = false;
+        if on_estimate && in_ge_est {
+            let h = &mut q.filter;
+            if !h.active {
+                *h = HeightFilter {
+                    z_m: z_true,
+                    roll_rad: f.rpy_rad[0],
+                    pitch_rad: f.rpy_rad[1],
+                    active: true,
+                };
+            }
+            let l = HEIGHT_FILTER_RAD_S;
+            h.z_m += ctl_dt * (f.velocity_m_s[2] + l * (z_est - h.z_m));
+            h.roll_rad += ctl_dt * (state.rates_rad_s[0] + l * (f.roll_est_rad - h.roll_rad));
+            h.pitch_rad += ctl_dt * (state.rates_rad_s[1] + l * (pitch_est - h.pitch_rad));
+            let tilt = h.roll_rad.cos() * h.pitch_rad.cos();
+            state.position_m[2] = elevation + h.z_m - q.hub_centroid_z_m * tilt;
+            state.rpy_rad[0] = h.roll_rad;
+            state.rpy_rad[1] = h.pitch_rad;
+            f.fb_estimate = true;
+        } else {
+            q.filter.active = false;
+        }
         let r = q.trajectory.sample(self.sample.t_s);
         let cmd = q.controller.update(&state, &r, q.yaw_ref, ctl_dt);
         for (i, rotor) in self.rotors.iter().enumerate() {

@@ -180,3 +180,36 @@ fn patrol_flies_its_laps_and_charges_on_every_one() {
         "charging must extend the endurance"
     );
 }
+
+#[test]
+fn hover_closed_on_the_estimate_holds_the_gap() {
+    let (world, model) = common::load(
+        "quad_hover_pad.toml",
+        &[
+            ("control.feedback", "\"estimate\""),
+            ("control.estimate_feedback_from_s", "3.0"),
+            ("duration_s", "20.0"),
+            ("output.decimation", "10"),
+        ],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let opts = RunOptions {
+        out_dir: Some(dir.path().to_path_buf()),
+        ..Default::default()
+    };
+    let out = run(&world, &model, &opts).unwrap();
+    assert!(out.error.is_none());
+    let text = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let (h, rows) = columns(&text);
+    let (t, gap, fb) = (col(&h, "t_s"), col(&h, "gap_m"), col(&h, "fb_estimate"));
+    let hover: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 8.0).collect();
+    assert!(
+        hover.iter().all(|r| r[fb] == 1.0),
+        "feedback must come from the currents"
+    );
+    for r in &hover {
+        assert!((r[gap] - 0.1).abs() < 2e-3, "t = {}: gap {}", r[t], r[gap]);
+    }
+    // Before the switch the loops close on the truth, flagged as such.
+    assert!(rows.iter().filter(|r| r[t] < 3.0).all(|r| r[fb] == 0.0));
+}

@@ -96,3 +96,47 @@ fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
         );
     }
 }
+
+#[test]
+fn quadrotor_steps_allocate_nothing_beyond_rapiers_own() {
+    let (world, model) = common::load("quad_hover_pad.toml", &[("sensor.noise_std_a", "0.1")]);
+    let mut sim = dronecoil::sim::Simulation::new(&world, &model).unwrap();
+    for _ in 0..500 {
+        sim.step().unwrap();
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    let ours = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    // rapier alone, one free body of the same mass held in hover.
+    use rapier3d::prelude::*;
+    let mut w = PhysicsWorld::new();
+    w.gravity = Vector::new(0.0, 0.0, -9.81);
+    w.integration_parameters.num_solver_iterations = 1;
+    w.integration_parameters.max_ccd_substeps = 0;
+    w.colliders.insert(ColliderBuilder::cuboid(3.0, 3.0, 0.05));
+    let b = w.bodies.insert(
+        RigidBodyBuilder::dynamic()
+            .translation(Vector::new(0.0, 0.0, 1.0))
+            .additional_mass(2.0),
+    );
+    let step = |w: &mut PhysicsWorld| {
+        let body = &mut w.bodies[b];
+        body.reset_forces(false);
+        body.add_force(Vector::new(0.0, 0.0, 2.0 * 9.81), true);
+        w.step();
+    };
+    for _ in 0..200 {
+        step(&mut w);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..1000 {
+        step(&mut w);
+    }
+    let rapier = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert_eq!(
+        ours, rapier,
+        "quadrotor: {ours} allocations in 1000 steps, rapier alone {rapier}"
+    );
+}
