@@ -18,6 +18,7 @@
 
 pub mod aero;
 pub mod battery;
+pub mod cli;
 pub mod coil;
 pub mod control;
 pub mod error;

@@ -22,6 +22,15 @@ use rand::rngs::SmallRng;
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
+mod bench;
+mod flight;
+mod scene;
+use bench::EstimateRates;
+pub use flight::FlightSample;
+use flight::QuadRuntime;
+use scene::visuals_of;
+pub use scene::{BodyInfo, StaticBox, Visual};
+
 /// Collision group of the world's static geometry (ground, pads): what rotor rays see.
 const WORLD_GROUP: Group = Group::GROUP_1;
 /// Collision group of vehicle colliders: invisible to rotor rays.
@@ -97,70 +106,6 @@ pub struct Sample {
     pub flight: Option<FlightSample>,
 }
 
-/// What a free-flying vehicle adds to a sample.
-#[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct FlightSample {
-    /// Body origin in the world, m.
-    pub position_m: [f64; 3],
-    /// Its velocity, m/s.
-    pub velocity_m_s: [f64; 3],
-    /// Reference position, m.
-    pub position_ref_m: [f64; 3],
-    /// Roll, pitch, yaw (Z-Y-X), rad.
-    pub rpy_rad: [f64; 3],
-    /// Estimated roll (plane fit), rad.
-    pub roll_est_rad: f64,
-    /// Lap of the trajectory (from 0).
-    pub lap: u32,
-    /// Whether every rotor is in ground effect: its true height is below the estimator's
-    /// ceiling (the region where the estimator is scored).
-    pub in_ge: bool,
-    /// The plane through the rotors' true heights: height of the hub centroid, m (the truth the
-    /// four-rotor estimator is scored against).
-    pub z_plane_m: f64,
-    /// Electrical power drawn from the battery, W.
-    pub power_draw_w: f64,
-    /// Battery current (dC/dt), A; negative while charging.
-    pub battery_current_a: f64,
-    /// Discharged capacity, Ah.
-    pub discharged_ah: f64,
-    /// Discharged capacity of the same flight without charging, Ah.
-    pub discharged_no_charge_ah: f64,
-    /// Whether the height, roll and pitch fed back this step came from the currents (else truth).
-    pub fb_estimate: bool,
-    /// State of charge.
-    pub soc: f64,
-}
-
-/// The free-flying vehicle's runtime.
-struct QuadRuntime {
-    controller: crate::quad::QuadController,
-    trajectory: crate::quad::Trajectory,
-    plane: crate::quad::PlaneFit,
-    battery: Option<(crate::battery::Battery, crate::battery::Battery)>,
-    esc_efficiency: f64,
-    avionics_power_w: f64,
-    yaw_ref: f64,
-    filter: HeightFilter,
-    hub_centroid_z_m: f64,
-}
-
-/// The quadrotor's feedback on the estimate: height above the surface, roll and pitch from the
-/// current-based plane fit, propagated between corrections by the vertical velocity and the body
-/// rates (inertial sensors, "truth elsewhere"): `x' = rate + L*(x_meas - x)` per component. It
-/// starts from the truth when the rotors enter ground effect (the estimator unsaturated) and
-/// hands back to the truth when they leave it.
-#[derive(Debug, Clone, Copy, Default)]
-struct HeightFilter {
-    z_m: f64,
-    roll_rad: f64,
-    pitch_rad: f64,
-    active: bool,
-}
-
-/// Correction bandwidth of [`HeightFilter`], rad/s.
-const HEIGHT_FILTER_RAD_S: f64 = 1.0;
-
 struct Rotor {
     name: String,
     body: RigidBodyHandle,
@@ -172,55 +117,6 @@ struct Rotor {
     propeller: Propeller,
     ground_effect: GroundEffect,
     motor: Motor,
-}
-
-/// A static box of the world (ground or pad), kept for the recording.
-#[derive(Debug, Clone)]
-pub struct StaticBox {
-    /// Name.
-    pub name: String,
-    /// Centre, m.
-    pub center_m: [f64; 3],
-    /// Half-extents, m.
-    pub half_extents_m: [f64; 3],
-    /// Rotation about z, rad.
-    pub yaw_rad: f64,
-}
-
-/// A body of the vehicle, for the recording.
-#[derive(Debug, Clone)]
-pub struct BodyInfo {
-    /// URDF link name.
-    pub name: String,
-    /// rapier handle.
-    pub handle: RigidBodyHandle,
-    /// Visual boxes and cylinders of the link, in the link frame.
-    pub visuals: Vec<Visual>,
-}
-
-/// A visual primitive of a link, in the link frame.
-#[derive(Debug, Clone)]
-pub enum Visual {
-    /// Box with half-extents.
-    Box {
-        /// Offset from the link origin, m.
-        offset_m: [f64; 3],
-        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
-        rotation_xyzw: [f64; 4],
-        /// Half-extents, m.
-        half_extents_m: [f64; 3],
-    },
-    /// Cylinder along its own z axis.
-    Cylinder {
-        /// Offset from the link origin, m.
-        offset_m: [f64; 3],
-        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
-        rotation_xyzw: [f64; 4],
-        /// Radius, m.
-        radius_m: f64,
-        /// Length, m.
-        length_m: f64,
-    },
 }
 
 /// A running simulation of one vehicle in one world.
@@ -275,19 +171,6 @@ fn iso64(p: &Pose) -> rapier3d::na::Isometry3<f64> {
         )),
     )
 }
-
-/// Filtered derivatives of the estimate, for closing the loops on it.
-#[derive(Debug, Clone, Copy, Default)]
-struct EstimateRates {
-    z_last: f64,
-    pitch_last: f64,
-    vz: f64,
-    pitch_rate: f64,
-    started: bool,
-}
-
-/// Cutoff of the differentiators applied to the estimate, rad/s.
-const EST_DIFF_CUTOFF_RAD_S: f64 = 150.0;
 
 fn v3(a: Vector) -> [f64; 3] {
     [a.x as f64, a.y as f64, a.z as f64]
@@ -606,84 +489,7 @@ impl Simulation {
                     world.spec.gravity_m_s2,
                 )
             });
-        let quad = match &model.kind {
-            VehicleKind::Bench { .. } => None,
-            VehicleKind::Quadrotor {
-                nominal_mass_kg,
-                nominal_inertia_kg_m2,
-                esc_efficiency,
-                avionics_power_w,
-                ..
-            } => {
-                let traj_spec = world.spec.trajectory.as_ref().ok_or_else(|| {
-                    world.invalid("trajectory", "a free-flying vehicle needs a [trajectory]")
-                })?;
-                if world.spec.control.feedback == Feedback::Estimate && !est_spec.enabled {
-                    return Err(world.invalid(
-                        "control.feedback",
-                        "\"estimate\" needs estimator.enabled = true",
-                    ));
-                }
-                // Start at the first waypoint, at rest.
-                let start = traj_spec.waypoints[0].position_m;
-                let body = &mut physics.bodies[beam];
-                body.set_translation(
-                    Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
-                    true,
-                );
-                let com = body.local_center_of_mass();
-                let hubs: Vec<[f64; 3]> = rotors
-                    .iter()
-                    .map(|r| {
-                        let h = r.hub_local - com;
-                        [h.x as f64, h.y as f64, h.z as f64]
-                    })
-                    .collect();
-                let spins: Vec<f64> = rotors.iter().map(|r| r.spin).collect();
-                let cq_cf = rotors[0].propeller.c_q / rotors[0].propeller.c_f;
-                let controller = crate::quad::QuadController::new(
-                    world.spec.control.quad(),
-                    *nominal_mass_kg,
-                    *nominal_inertia_kg_m2,
-                    world.spec.gravity_m_s2,
-                    &hubs,
-                    &spins,
-                    cq_cf,
-                )
-                .ok_or_else(|| {
-                    model_err(model, "rotor", "the four rotors' allocation is singular")
-                })?;
-                let centroid = hubs
-                    .iter()
-                    .fold([0.0; 2], |a, h| [a[0] + h[0] / 4.0, a[1] + h[1] / 4.0]);
-                let xy: Vec<[f64; 2]> = hubs
-                    .iter()
-                    .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
-                    .collect();
-                let plane = crate::quad::PlaneFit::new(&xy)
-                    .ok_or_else(|| model_err(model, "rotor", "rotor hubs are collinear"))?;
-                let battery = world.spec.battery.map(|b| {
-                    let law = crate::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
-                    let v0 = b.nominal_voltage_v.unwrap_or(3.7 * b.cells_series as f64);
-                    let mut pack =
-                        crate::battery::Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
-                    pack.charge_efficiency = b.charge_efficiency;
-                    pack.soc_ceiling = b.soc_ceiling;
-                    (pack.clone(), pack)
-                });
-                Some(QuadRuntime {
-                    controller,
-                    trajectory: crate::quad::Trajectory::new(traj_spec),
-                    plane,
-                    battery,
-                    esc_efficiency: *esc_efficiency,
-                    avionics_power_w: *avionics_power_w,
-                    yaw_ref: 0.0,
-                    filter: HeightFilter::default(),
-                    hub_centroid_z_m: hubs.iter().map(|h| h[2]).sum::<f64>() / 4.0 + com.z as f64,
-                })
-            }
-        };
+        let quad = flight::build(world, model, &mut physics, beam, &rotors)?;
         let link = match link {
             Some(l) => {
                 let body = body_of(&l.receiver_link)?;
@@ -942,119 +748,6 @@ impl Simulation {
         self.actuate_and_fly(dt)
     }
 
-    fn control_quad(&mut self, ctl_dt: f64) {
-        let body = &self.physics.bodies[self.beam];
-        let w_body = body.rotation().inverse() * body.angvel();
-        let on_estimate =
-            self.feedback == Feedback::Estimate && self.sample.t_s >= self.estimate_feedback_from_s;
-        let in_ge_est = self.estimator.as_ref().is_some_and(|e| !e.any_saturated());
-        // The surface under the hub centroid, from the map (a ray from high above at the
-        // vehicle's horizontal position): the estimate is a height above it.
-        let elevation = if on_estimate {
-            let mut c = Vector::ZERO;
-            for r in &self.sample.rotors {
-                c += Vector::new(r.hub_world_m[0] as Real, r.hub_world_m[1] as Real, 0.0);
-            }
-            c /= self.sample.rotors.len() as Real;
-            let top = 100.0;
-            self.cast_down_from(Vector::new(c.x, c.y, top as Real), 2.0 * top)
-                .map_or(0.0, |d| top - d)
-        } else {
-            0.0
-        };
-        let (z_est, pitch_est, z_true) = (
-            self.sample.z_est_m,
-            self.sample.pitch_est_rad,
-            self.sample.z_m,
-        );
-        let Some(q) = self.quad.as_mut() else { return };
-        let Some(f) = self.sample.flight.as_mut() else {
-            return;
-        };
-        let mut state = crate::quad::QuadState {
-            position_m: f.position_m,
-            velocity_m_s: f.velocity_m_s,
-            rpy_rad: f.rpy_rad,
-            rates_rad_s: v3(w_body),
-        };
-        f.fb_estimate = false;
-        if on_estimate && in_ge_est {
-            let h = &mut q.filter;
-            if !h.active {
-                *h = HeightFilter {
-                    z_m: z_true,
-                    roll_rad: f.rpy_rad[0],
-                    pitch_rad: f.rpy_rad[1],
-                    active: true,
-                };
-            }
-            let l = HEIGHT_FILTER_RAD_S;
-            h.z_m += ctl_dt * (f.velocity_m_s[2] + l * (z_est - h.z_m));
-            h.roll_rad += ctl_dt * (state.rates_rad_s[0] + l * (f.roll_est_rad - h.roll_rad));
-            h.pitch_rad += ctl_dt * (state.rates_rad_s[1] + l * (pitch_est - h.pitch_rad));
-            let tilt = h.roll_rad.cos() * h.pitch_rad.cos();
-            state.position_m[2] = elevation + h.z_m - q.hub_centroid_z_m * tilt;
-            state.rpy_rad[0] = h.roll_rad;
-            state.rpy_rad[1] = h.pitch_rad;
-            f.fb_estimate = true;
-        } else {
-            q.filter.active = false;
-        }
-        let r = q.trajectory.sample(self.sample.t_s);
-        let cmd = q.controller.update(&state, &r, q.yaw_ref, ctl_dt);
-        for (i, rotor) in self.rotors.iter().enumerate() {
-            let rs = &mut self.sample.rotors[i];
-            rs.thrust_ref_n = cmd.rotor_thrust_n[i];
-            rs.thrust_req_n = cmd.rotor_thrust_required_n[i];
-            rs.omega_ref_rad_s = rotor.propeller.omega_for_thrust(cmd.rotor_thrust_n[i]);
-        }
-    }
-
-    fn control_bench(&mut self, ctl_dt: f64) {
-        {
-            let s = &self.sample;
-            let on_estimate =
-                self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
-            let fb = match on_estimate {
-                false => BenchFeedback {
-                    z_m: s.z_m,
-                    vz_m_s: s.vz_m_s,
-                    pitch_rad: s.pitch_rad,
-                    pitch_rate_rad_s: s.pitch_rate_rad_s,
-                },
-                true => match &self.observer {
-                    Some(o) => BenchFeedback {
-                        z_m: o.z_m,
-                        vz_m_s: o.vz_m_s,
-                        pitch_rad: o.pitch_rad,
-                        pitch_rate_rad_s: o.pitch_rate_rad_s,
-                    },
-                    None => BenchFeedback {
-                        z_m: s.z_est_m,
-                        vz_m_s: self.est_rates.vz,
-                        pitch_rad: s.pitch_est_rad,
-                        pitch_rate_rad_s: self.est_rates.pitch_rate,
-                    },
-                },
-            };
-            let t = s.t_s;
-            let reference = BenchReference {
-                z_m: s.z_ref_m,
-                z_acc_m_s2: schedule_accel(&self.z_segments, self.z0, t),
-                pitch_rad: s.pitch_ref_rad,
-                pitch_acc_rad_s2: schedule_accel(&self.pitch_segments, self.pitch0, t),
-            };
-            let cmd = self.controller.update(&fb, &reference, ctl_dt);
-            for (i, r) in self.rotors.iter().enumerate() {
-                let f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
-                let rs = &mut self.sample.rotors[i];
-                rs.thrust_ref_n = f;
-                rs.thrust_req_n = cmd.rotor_thrust_required_n.get(i).copied().unwrap_or(f);
-                rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
-            }
-        }
-    }
-
     fn actuate_and_fly(&mut self, dt: f64) -> Result<()> {
         // Actuate and aerodynamics.
         for (i, r) in self.rotors.iter_mut().enumerate() {
@@ -1113,41 +806,6 @@ impl Simulation {
         Ok(())
     }
 
-    /// Free flyers: the electrical power the motors, ESCs and avionics draw, the received power,
-    /// and the battery (with a twin that is never charged, for the endurance without charging).
-    fn energy(&mut self, dt: f64) {
-        let Some(q) = self.quad.as_mut() else { return };
-        let motors: f64 = self
-            .rotors
-            .iter()
-            .map(|r| r.motor.electrical_power_w().max(0.0))
-            .sum();
-        let draw = motors / q.esc_efficiency + q.avionics_power_w;
-        let received = self.sample.link.map_or(0.0, |l| l.power.load_w);
-        let Some(f) = self.sample.flight.as_mut() else {
-            return;
-        };
-        f.power_draw_w = draw;
-        if let Some((pack, twin)) = q.battery.as_mut() {
-            pack.step(draw - received, dt);
-            twin.step(draw, dt);
-            f.battery_current_a = pack.current_a();
-            f.discharged_ah = pack.discharged_ah();
-            f.discharged_no_charge_ah = twin.discharged_ah();
-            f.soc = pack.state_of_charge();
-        }
-    }
-
-    /// The battery and its never-charged twin, for free flyers with a `[battery]`.
-    pub fn batteries(&self) -> Option<(&crate::battery::Battery, &crate::battery::Battery)> {
-        self.quad.as_ref()?.battery.as_ref().map(|(a, b)| (a, b))
-    }
-
-    /// The trajectory of a free flyer.
-    pub fn trajectory(&self) -> Option<&crate::quad::Trajectory> {
-        self.quad.as_ref().map(|q| &q.trajectory)
-    }
-
     /// Evaluates the inductive link at the receiver's current pose.
     fn couple(&mut self) {
         let Some(l) = self.link.as_mut() else { return };
@@ -1169,70 +827,6 @@ impl Simulation {
     /// The receiver's body and its pose in that body.
     pub fn receiver_mount(&self) -> Option<(RigidBodyHandle, rapier3d::na::Isometry3<f64>)> {
         self.link.as_ref().map(|l| (l.body, l.body_from_receiver))
-    }
-
-    /// Runs the estimator on the measured currents and the last commands, and the
-    /// differentiators of its output.
-    fn estimate(&mut self, ctl_dt: f64) {
-        let Some(est) = self.estimator.as_mut() else {
-            let s = &mut self.sample;
-            s.z_est_m = s.z_m;
-            s.pitch_est_rad = s.pitch_rad;
-            s.z_obs_m = s.z_m;
-            s.pitch_obs_rad = s.pitch_rad;
-            return;
-        };
-        let [meas, req, wref] = &mut self.scratch;
-        for (i, r) in self.sample.rotors.iter().enumerate() {
-            meas[i] = r.current_meas_a;
-            // Before the first control step there is no command yet: use the hover share.
-            req[i] = r.thrust_req_n;
-            wref[i] = r.omega_ref_rad_s;
-        }
-        est.update(meas, req, wref, ctl_dt);
-        let (z, pitch) = match &self.quad {
-            Some(q) => {
-                for (h, e) in meas.iter_mut().zip(&est.rotors) {
-                    *h = e.height_m;
-                }
-                let (z, roll, pitch) = q.plane.fit(meas);
-                if let Some(f) = self.sample.flight.as_mut() {
-                    f.roll_est_rad = roll;
-                }
-                (z, pitch)
-            }
-            None => est.altitude_pitch(),
-        };
-        if let Some(o) = self.observer.as_mut() {
-            est.predicted_speeds(wref);
-            o.update(wref, est.nominal(), z, pitch, ctl_dt);
-            self.sample.z_obs_m = o.z_m;
-            self.sample.pitch_obs_rad = o.pitch_rad;
-        }
-        for (rs, e) in self.sample.rotors.iter_mut().zip(&est.rotors) {
-            rs.height_est_m = e.height_m;
-            rs.est_saturated = e.saturated;
-            rs.current_ratio = e.current_ratio;
-        }
-        let s = &mut self.sample;
-        s.z_est_m = z;
-        s.pitch_est_rad = pitch;
-        if self.observer.is_none() {
-            s.z_obs_m = z;
-            s.pitch_obs_rad = pitch;
-        }
-        s.estimator_on = true;
-        let d = &mut self.est_rates;
-        if !d.started {
-            d.z_last = z;
-            d.pitch_last = pitch;
-            d.started = true;
-        }
-        let a = 1.0 - (-EST_DIFF_CUTOFF_RAD_S * ctl_dt).exp();
-        d.vz += a * ((z - d.z_last) / ctl_dt - d.vz);
-        d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
-        d.z_last = z;
-        d.pitch_last = pitch;
     }
 
     fn check_finite(&self) -> Result<()> {
@@ -1263,36 +857,6 @@ impl Simulation {
         }
         Ok(())
     }
-}
-
-fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
-    let Some(l) = model.lumped.links.iter().find(|l| l.name == link) else {
-        return Vec::new();
-    };
-    l.visual
-        .iter()
-        .filter_map(|v| {
-            let p = crate::lump::iso(&v.origin);
-            let t = p.translation.vector;
-            let q = p.rotation;
-            let offset_m = [t.x, t.y, t.z];
-            let rotation_xyzw = [q.i, q.j, q.k, q.w];
-            match &v.geometry {
-                urdf_rs::Geometry::Box { size } => Some(Visual::Box {
-                    offset_m,
-                    rotation_xyzw,
-                    half_extents_m: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
-                }),
-                urdf_rs::Geometry::Cylinder { radius, length } => Some(Visual::Cylinder {
-                    offset_m,
-                    rotation_xyzw,
-                    radius_m: *radius,
-                    length_m: *length,
-                }),
-                _ => None,
-            }
-        })
-        .collect()
 }
 
 fn model_err(model: &Model, field: &str, message: &str) -> Error {

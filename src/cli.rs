@@ -1,0 +1,526 @@
+//! The `dronecoil` command line: clap commands over the library; errors are reported with
+//! anyhow, naming the file, line and field at fault.
+
+use crate::model::Model;
+use crate::run::{RunOptions, run as run_world};
+use crate::world::World;
+use anyhow::Context;
+use clap::{Parser, Subcommand};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "dronecoil",
+    version,
+    about = "Drones flying close to wireless-charging coils"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a world headless and write metrics.json and timeseries.csv.
+    Run {
+        /// The world file.
+        world: PathBuf,
+        /// Output folder.
+        #[arg(long, default_value = "runs/out")]
+        out: PathBuf,
+        /// Write a Rerun recording here.
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Override the world's duration, s.
+        #[arg(long)]
+        duration: Option<f64>,
+        /// Override the world's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override any world key by its dotted path: `--set control.rate_hz=500`.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Validate a world and its model without running it.
+    Check {
+        /// The world file.
+        world: PathBuf,
+    },
+    /// Run the cartesian product of overrides of a world in parallel; one row per run in
+    /// DIR/sweep.csv.
+    Sweep {
+        /// The world file.
+        world: PathBuf,
+        /// `KEY=V1,V2,...` (repeatable; `K1:K2=A1:B1,A2:B2` varies keys together).
+        #[arg(long = "set", value_name = "KEY=V1,V2", required = true)]
+        set: Vec<String>,
+        /// Parallel runs (default: every core).
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// Output folder.
+        #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+    },
+    /// Fit Ca and Cb of eq. (14) to a run's logged rotor heights and current ratios.
+    Identify {
+        /// A timeseries.csv written with the estimator on.
+        timeseries: PathBuf,
+        /// Rotor number (from 1).
+        #[arg(long, default_value_t = 1)]
+        rotor: usize,
+        /// Rotor radius R, m.
+        #[arg(long, default_value_t = 0.34)]
+        radius_m: f64,
+        /// Ignore rows before this time (the take-off), s.
+        #[arg(long, default_value_t = 0.0)]
+        from_s: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// k, M and η_max of the world's first transmitter and its receiver over a range of gaps.
+    Coupling {
+        /// A world with `[coil]`.
+        world: PathBuf,
+        /// Gaps between the mid-planes, m.
+        #[arg(long, value_name = "A:B:STEP", default_value = "0.05:0.2:0.01")]
+        gap: String,
+        /// Lateral offset along the transmitter's x axis, m.
+        #[arg(long, default_value_t = 0.0)]
+        offset_m: f64,
+        /// Tilt of the receiver about its y axis, rad.
+        #[arg(long, default_value_t = 0.0)]
+        tilt_rad: f64,
+        /// Print CSV.
+        #[arg(long)]
+        csv: bool,
+    },
+    /// Hover power, endurance and the best-endurance battery of a vehicle (paper 001).
+    Sizing {
+        /// Vehicle file(s) from models/vehicles/ (several with --table).
+        #[arg(required = true)]
+        vehicles: Vec<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Draw endurance against battery capacity, optimum marked, to this PNG.
+        #[arg(long)]
+        plot: Option<PathBuf>,
+        /// Capacity range of the plot, Ah (default: up to 4× the file's battery).
+        #[arg(long, value_name = "A:B:STEP")]
+        capacity_ah: Option<String>,
+        /// Compare several vehicles with their measured values (paper 001's Tables 3 and 4).
+        #[arg(long)]
+        table: bool,
+    },
+}
+
+fn coupling(
+    world: &std::path::Path,
+    gap: &str,
+    offset_m: f64,
+    tilt_rad: f64,
+    csv: bool,
+) -> anyhow::Result<()> {
+    use crate::coil::{Coil, mutual, pose};
+    use crate::wpt;
+    let w = World::load(world)?;
+    let spec = w
+        .spec
+        .coil
+        .as_ref()
+        .with_context(|| format!("{}: the world has no [coil]", world.display()))?;
+    let t = spec
+        .transmitter
+        .first()
+        .with_context(|| format!("{}: no [[coil.transmitter]]", world.display()))?;
+    let dir = world.parent().unwrap_or_else(|| std::path::Path::new("."));
+    let tx = Coil::load(&dir.join(&t.file))?;
+    let rx = Coil::load(&dir.join(&spec.receiver.file))?;
+    anyhow::ensure!(
+        offset_m.is_finite() && tilt_rad.is_finite(),
+        "offset and tilt must be finite"
+    );
+    let (a, b, step) = parse_range(gap)?;
+    let (q1, q2) = (tx.quality(), rx.quality());
+    let l12 = (tx.inductance_h * rx.inductance_h).sqrt();
+    if csv {
+        println!(
+            "gap_m,offset_m,tilt_rad,mutual_h,k,eta_max,optimal_load_ohm,eta_at_load,p_load_w"
+        );
+    } else {
+        println!(
+            "{} ↔ {}: L1 = {:.2} µH, L2 = {:.2} µH, Q1 = {:.1}, Q2 = {:.1}, f = {:.0} Hz, load {} Ω, {} V",
+            tx.spec.name,
+            rx.spec.name,
+            tx.inductance_h * 1e6,
+            rx.inductance_h * 1e6,
+            q1,
+            q2,
+            rx.omega_rad_s / std::f64::consts::TAU,
+            spec.receiver.load_ohm,
+            t.drive_voltage_v
+        );
+        println!(
+            "  {:>7} {:>10} {:>8} {:>9} {:>10} {:>9} {:>9}",
+            "gap m", "M µH", "k", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
+        );
+    }
+    let mut g = a;
+    while g <= b + 1e-9 {
+        let m = mutual(&tx, &rx, &pose(g, offset_m, tilt_rad));
+        let k = m / l12;
+        let p = wpt::solve(
+            &[wpt::Drive {
+                mutual_h: m,
+                voltage_v: t.drive_voltage_v,
+                r1_ohm: tx.spec.resistance_ohm,
+            }],
+            rx.omega_rad_s,
+            rx.spec.resistance_ohm,
+            spec.receiver.load_ohm,
+        );
+        let (em, ro) = (
+            wpt::eta_max(k, q1, q2),
+            wpt::optimal_load(rx.spec.resistance_ohm, k, q1, q2),
+        );
+        if csv {
+            println!(
+                "{g:.4},{offset_m},{tilt_rad},{m:.6e},{k:.6},{em:.6},{ro:.5},{:.6},{:.4}",
+                p.efficiency, p.load_w
+            );
+        } else {
+            println!(
+                "  {g:>7.3} {:>10.4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
+                m * 1e6,
+                em * 100.0,
+                p.efficiency * 100.0,
+                p.load_w
+            );
+        }
+        g += step;
+    }
+    Ok(())
+}
+
+fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {
+    let parts: Vec<f64> = s
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("`{s}`: expected A:B:STEP with numbers"))?;
+    match parts[..] {
+        [a, b, step] if a < b && step > 0.0 && a.is_finite() && b.is_finite() => Ok((a, b, step)),
+        _ => anyhow::bail!("`{s}`: expected A:B:STEP with A < B and STEP > 0"),
+    }
+}
+
+fn sizing(
+    vehicles: &[PathBuf],
+    json: bool,
+    plot: Option<&PathBuf>,
+    range: Option<&str>,
+    table: bool,
+) -> anyhow::Result<()> {
+    use crate::sizing;
+    use crate::vehicle::Vehicle;
+    if table {
+        println!(
+            "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
+            "vehicle", "P_b [W]", "meas.", "err %", "t_f [min]", "meas.", "err %"
+        );
+        for path in vehicles {
+            let v = Vehicle::load(path)?;
+            let r = sizing::report(&v);
+            let err = |p: Option<f64>, m: Option<f64>| match (p, m) {
+                (Some(p), Some(m)) => format!("{:+.2}", (p / m - 1.0) * 100.0),
+                _ => "—".into(),
+            };
+            let num = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.2}"));
+            println!(
+                "{:<34} {:>9.1} {:>9} {:>7} {:>9} {:>9} {:>7}",
+                r.name,
+                r.hover.battery_power_w,
+                num(r.measured_battery_power_w),
+                err(Some(r.hover.battery_power_w), r.measured_battery_power_w),
+                num(r.endurance_min),
+                num(r.measured_endurance_min),
+                err(r.endurance_min, r.measured_endurance_min),
+            );
+            for w in &v.warnings {
+                eprintln!("warning: {w}");
+            }
+        }
+        return Ok(());
+    }
+    anyhow::ensure!(
+        vehicles.len() == 1,
+        "give one vehicle (or --table for several)"
+    );
+    let v = Vehicle::load(&vehicles[0])?;
+    for w in &v.warnings {
+        eprintln!("warning: {w}");
+    }
+    let r = sizing::report(&v);
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+    } else {
+        let h = &r.hover;
+        println!(
+            "{} ({:.3} kg, W = {:.2} N)",
+            r.name,
+            sizing::mass_kg(&v),
+            h.weight_n
+        );
+        let rows: [(&str, f64, &str); 17] = [
+            ("air density ρ", h.density_kg_m3, "kg/m³"),
+            ("air viscosity μ", h.viscosity_pa_s, "Pa·s"),
+            ("thrust per rotor T", h.thrust_per_rotor_n, "N"),
+            ("induced velocity v_i", h.induced_velocity_m_s, "m/s"),
+            ("ideal power P_id", h.ideal_power_w, "W"),
+            ("solidity σ", h.solidity, ""),
+            ("pitch angle θ75", h.theta75_rad, "rad"),
+            ("k_tip (eq. 11)", h.k_tip, ""),
+            ("tip speed, BET (eq. 10)", h.tip_speed_bet_m_s, "m/s"),
+            ("tip speed, corrected (eq. 14)", h.tip_speed_m_s, "m/s"),
+            ("rotor speed Ω", h.omega_rad_s, "rad/s"),
+            ("Reynolds number Re", h.reynolds, ""),
+            ("figure of merit f", h.figure_of_merit, ""),
+            ("shaft power P_sh", h.shaft_power_w, "W"),
+            ("torque Q", h.torque_nm, "N·m"),
+            ("drive efficiency η_e", h.drive_efficiency, ""),
+            ("battery power P_b", h.battery_power_w, "W"),
+        ];
+        for (name, value, unit) in rows {
+            println!("  {name:<32} {value:>14.6} {unit}");
+        }
+        if let Some(m) = r.measured_battery_power_w {
+            println!(
+                "  {:<32} {:>14.1} W ({:+.2} %)",
+                "measured P_b",
+                m,
+                (h.battery_power_w / m - 1.0) * 100.0
+            );
+        }
+        if let (Some(d), Some(e), Some(b)) = (r.battery_delta, r.battery_epsilon, r.battery_beta) {
+            println!(
+                "  {:<32} δ = {d:.4}, ε = {e:.5}, β = {b:.5}",
+                "battery law (eq. 20)"
+            );
+        }
+        if let Some(t) = r.endurance_min {
+            println!("  {:<32} {:>14.2} min", "hover endurance t_f", t);
+        }
+        if let (Some(m), Some(t)) = (r.measured_endurance_min, r.endurance_min) {
+            println!(
+                "  {:<32} {:>14.2} min ({:+.2} %)",
+                "measured t_f",
+                m,
+                (t / m - 1.0) * 100.0
+            );
+        }
+        if let Some(b) = &r.best_endurance {
+            println!(
+                "  best endurance: W = {:.2} N, C0 = {:.2} Ah, t_f = {:.2} min; closed form (eqs. 29–38) W* = {:.2} N ({:+.1} %), as printed {:.2} N",
+                b.weight_n,
+                b.capacity_ah,
+                b.endurance_min,
+                b.closed_form_weight_n,
+                (b.closed_form_weight_n / b.weight_n - 1.0) * 100.0,
+                b.closed_form_weight_as_printed_n
+            );
+        }
+    }
+    if let Some(png) = plot {
+        let range = match range {
+            Some(s) => parse_range(s)?,
+            None => {
+                let c = v
+                    .file
+                    .battery
+                    .map(|b| b.capacity_ah)
+                    .context("the vehicle has no [battery] to plot")?;
+                (c * 0.1, c * 4.0, c * 0.02)
+            }
+        };
+        crate::sizing::plot(&v, png, range)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+        if !json {
+            println!("  wrote {}", png.display());
+        }
+    }
+    Ok(())
+}
+
+fn parse_set(items: &[String]) -> anyhow::Result<Vec<(String, String)>> {
+    items
+        .iter()
+        .map(|s| {
+            s.split_once('=')
+                .map(|(k, v)| (k.trim().to_string(), v.trim().to_string()))
+                .with_context(|| format!("--set `{s}`: expected KEY=VALUE"))
+        })
+        .collect()
+}
+
+fn load(world: &std::path::Path, overrides: &[(String, String)]) -> anyhow::Result<(World, Model)> {
+    let w = World::load_with_overrides(world, overrides)?;
+    let m = Model::load(&w.model_path())?;
+    Ok((w, m))
+}
+
+/// Parses the command line and runs the command.
+pub fn run() -> anyhow::Result<()> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Run {
+            world,
+            out,
+            record,
+            duration,
+            seed,
+            set,
+        } => {
+            let mut overrides = parse_set(&set)?;
+            if let Some(d) = duration {
+                overrides.push(("duration_s".into(), d.to_string()));
+            }
+            if let Some(s) = seed {
+                overrides.push(("seed".into(), s.to_string()));
+            }
+            let (w, m) = load(&world, &overrides)?;
+            let opts = RunOptions {
+                out_dir: Some(out.clone()),
+                record: record.clone(),
+                progress: std::io::stderr().is_terminal(),
+            };
+            let outcome = run_world(&w, &m, &opts)?;
+            println!("{}", world.display());
+            print!("{}", outcome.metrics.summary());
+            println!(
+                "  wrote {}/metrics.json, {}/timeseries.csv",
+                out.display(),
+                out.display()
+            );
+            if let Some(r) = &record {
+                println!("  wrote {}", r.display());
+            }
+            if let Some(e) = outcome.error {
+                return Err(e).context(format!("{}: run stopped", world.display()));
+            }
+        }
+        Command::Sizing {
+            vehicles,
+            json,
+            plot,
+            capacity_ah,
+            table,
+        } => sizing(
+            &vehicles,
+            json,
+            plot.as_ref(),
+            capacity_ah.as_deref(),
+            table,
+        )?,
+        Command::Sweep {
+            world,
+            set,
+            jobs,
+            out,
+        } => {
+            let groups = set
+                .iter()
+                .map(|g| crate::sweep::parse_group(g).map_err(anyhow::Error::msg))
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let rows =
+                crate::sweep::run_sweep(&world, &groups, jobs, std::io::stderr().is_terminal())?;
+            let path = crate::sweep::csv_path(&out);
+            crate::sweep::write_csv(&path, &rows)?;
+            let failed = rows.iter().filter(|r| r.error.is_some()).count();
+            println!(
+                "{}: {} runs, {} failed",
+                world.display(),
+                rows.len(),
+                failed
+            );
+            for (i, r) in rows.iter().enumerate() {
+                let ov: Vec<String> = r
+                    .overrides
+                    .iter()
+                    .map(|(k, v)| format!("{k}={v}"))
+                    .collect();
+                let m = |k: &str, scale: f64| {
+                    r.metrics
+                        .get(k)
+                        .filter(|v| v.is_finite())
+                        .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
+                };
+                match &r.error {
+                    Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
+                    None => println!(
+                        "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
+                        ov.join(" "),
+                        m("z_track_max_abs_err_m", 1e3),
+                        m("z_est_mean_err_m", 1e3),
+                        m("z_est_rmsd_m", 1e3),
+                        m("pitch_est_rmsd_rad", 1e3),
+                    ),
+                }
+            }
+            println!("  wrote {}", path.display());
+        }
+        Command::Identify {
+            timeseries,
+            rotor,
+            radius_m,
+            from_s,
+            json,
+        } => {
+            anyhow::ensure!(
+                radius_m > 0.0 && radius_m.is_finite(),
+                "--radius-m must be > 0"
+            );
+            let pts = crate::identify::read_points(&timeseries, rotor, from_s)?;
+            let fit = crate::identify::fit(&pts, radius_m).with_context(|| {
+                format!(
+                    "{}: too few usable points ({}) to fit",
+                    timeseries.display(),
+                    pts.len()
+                )
+            })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&fit)?);
+            } else {
+                println!(
+                    "{} rotor {rotor} (R = {radius_m} m, {} points)",
+                    timeseries.display(),
+                    fit.points
+                );
+                println!("  Ca = {:.4} ± {:.4}", fit.ca, fit.ca_std_err);
+                println!("  Cb = {:.4} ± {:.4}", fit.cb, fit.cb_std_err);
+                println!("  RMS residual of I/I∞ = {:.5}", fit.rms_residual);
+            }
+        }
+        Command::Coupling {
+            world,
+            gap,
+            offset_m,
+            tilt_rad,
+            csv,
+        } => coupling(&world, &gap, offset_m, tilt_rad, csv)?,
+        Command::Check { world } => {
+            let (w, m) = load(&world, &[])?;
+            // Building the simulation checks names and the rapier model as well.
+            crate::sim::Simulation::new(&w, &m)?;
+            println!(
+                "{}: ok ({} rotors, model {}, moving mass {:.3} kg)",
+                world.display(),
+                m.rotors.len(),
+                m.urdf_path.display(),
+                m.moving_mass_kg()
+            );
+        }
+    }
+    Ok(())
+}
