@@ -4,7 +4,7 @@
 //! torque opposes the rotation). The ESC closes a PI speed loop from `ω_ref` to a current command,
 //! with a feed-forward of the nominal steady current and a current limit; the current follows its
 //! command with a first-order lag of time constant `current_tau_s`, integrated exactly. The
-//! mechanical equation is integrated by explicit sub-steps of at most `current_tau_s / 4`.
+//! mechanical equation is integrated by explicit sub-steps of at most `current_tau_s`.
 //! The current sensor adds white Gaussian noise and a ripple at the rotor's rotation frequency.
 
 use rand::Rng;
@@ -103,7 +103,7 @@ impl Motor {
         let ki = kp * self.esc.speed_bandwidth_rad_s / 10.0;
         let limit = self.esc.current_limit_a;
         let tau = self.esc.current_tau_s.max(1e-9);
-        let n = ((dt_s / (tau / 4.0)).ceil() as usize).clamp(1, 64);
+        let n = ((dt_s / tau).ceil() as usize).clamp(1, 64);
         let h = dt_s / n as f64;
         let alpha = 1.0 - (-h / tau).exp();
         let feed_forward = self.steady_current_a(omega_ref_rad_s);
