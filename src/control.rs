@@ -22,42 +22,25 @@
 //! themselves are not used for that: in ground effect they are the free-air thrusts divided by
 //! `C_IGE`, which would make `I/I∞ = 1` by construction.
 
-use serde::{Deserialize, Serialize};
-
-/// Gains of the bench controllers, from the world file.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// Gains of the bench controllers (the world file's `[control]` fills them).
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BenchControlParams {
     /// Triple pole of the altitude loop, rad/s (paper: 10).
-    #[serde(default = "d_alt_pole")]
     pub altitude_pole_rad_s: f64,
     /// Double pole of the pitch loop, rad/s (paper: 30).
-    #[serde(default = "d_pitch_pole")]
     pub pitch_pole_rad_s: f64,
     /// Cutoff of the disturbance observer's filter, rad/s; 0 turns it off.
-    #[serde(default = "d_dob")]
     pub dob_cutoff_rad_s: f64,
     /// Cutoff of a disturbance observer on the pitch loop, rad/s; 0 (the paper) turns it off.
-    #[serde(default)]
     pub pitch_dob_cutoff_rad_s: f64,
-}
-
-fn d_alt_pole() -> f64 {
-    10.0
-}
-fn d_pitch_pole() -> f64 {
-    30.0
-}
-fn d_dob() -> f64 {
-    20.0
 }
 
 impl Default for BenchControlParams {
     fn default() -> Self {
         Self {
-            altitude_pole_rad_s: d_alt_pole(),
-            pitch_pole_rad_s: d_pitch_pole(),
-            dob_cutoff_rad_s: d_dob(),
+            altitude_pole_rad_s: 10.0,
+            pitch_pole_rad_s: 30.0,
+            dob_cutoff_rad_s: 20.0,
             pitch_dob_cutoff_rad_s: 0.0,
         }
     }

@@ -175,7 +175,7 @@ impl Simulation {
             }
             c /= self.sample.rotors.len() as Real;
             let top = 100.0;
-            self.cast_down_from(Vector::new(c.x, c.y, top as Real), 2.0 * top)
+            self.cast_ray_m(Vector::new(c.x, c.y, top as Real), -Vector::Z, 2.0 * top)
                 .map_or(0.0, |d| top - d)
         } else {
             0.0

@@ -626,7 +626,9 @@ impl Simulation {
         )
     }
 
-    fn cast_down_from(&self, origin: Vector, max_m: f64) -> Option<f64> {
+    /// Distance along `dir` from `origin` to the world's static geometry (pads, ground; the
+    /// vehicle's own colliders are in another group), within `max_m`.
+    fn cast_ray_m(&self, origin: Vector, dir: Vector, max_m: f64) -> Option<f64> {
         let filter = QueryFilter::default().groups(InteractionGroups::new(
             Group::ALL,
             WORLD_GROUP,
@@ -638,24 +640,13 @@ impl Simulation {
             &self.physics.colliders,
             filter,
         );
-        qp.cast_ray(&Ray::new(origin, -Vector::Z), max_m as Real, true)
+        qp.cast_ray(&Ray::new(origin, dir), max_m as Real, true)
             .map(|(_, toi)| toi as f64)
     }
 
+    /// [`Self::cast_ray_m`] within the rotors' cut-off height.
     fn cast_down(&self, origin: Vector, dir: Vector) -> Option<f64> {
-        let filter = QueryFilter::default().groups(InteractionGroups::new(
-            Group::ALL,
-            WORLD_GROUP,
-            InteractionTestMode::And,
-        ));
-        let qp = self.physics.broad_phase.as_query_pipeline(
-            self.physics.narrow_phase.query_dispatcher(),
-            &self.physics.bodies,
-            &self.physics.colliders,
-            filter,
-        );
-        qp.cast_ray(&Ray::new(origin, dir), self.cutoff_m as Real, true)
-            .map(|(_, toi)| toi as f64)
+        self.cast_ray_m(origin, dir, self.cutoff_m)
     }
 
     /// Sense: poses, rays and current sensors into the sample at the current time.
