@@ -7,9 +7,9 @@
 //!   pose table.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dronecoil::model::Model;
+use dronecoil::config::model::Model;
+use dronecoil::config::world::World;
 use dronecoil::sim::Simulation;
-use dronecoil::world::World;
 use std::path::Path;
 
 fn bench_step(c: &mut Criterion) {

@@ -1,9 +1,8 @@
 //! The `dronecoil` command line: clap commands over the library; errors are reported with
 //! anyhow, naming the file, line and field at fault.
 
-use crate::model::Model;
-use crate::run::{RunOptions, run as run_world};
-use crate::world::World;
+use crate::config::world::World;
+use crate::io::run::{RunOptions, run as run_world};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
@@ -38,11 +37,15 @@ enum Command {
         /// Override the world's seed.
         #[arg(long)]
         seed: Option<u64>,
-        /// Override any world key by its dotted path: `--set control.rate_hz=500`.
+        /// Override any world key by its dotted path: `--set seed=3`,
+        /// `--set vehicle.quad.control.position_pole_rad_s=3`.
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Threads for the per-vehicle stages of a fleet (1: one; 0: every core).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
     },
-    /// Validate a world and its model without running it.
+    /// Validate a world and its models without running it.
     Check {
         /// The world file.
         world: PathBuf,
@@ -64,7 +67,8 @@ enum Command {
     },
     /// Fit Ca and Cb of eq. (14) to a run's logged rotor heights and current ratios.
     Identify {
-        /// A timeseries.csv written with the estimator on.
+        /// A vehicle's timeseries.csv (`RUN_DIR/<vehicle>/timeseries.csv`) written with the
+        /// estimator on.
         timeseries: PathBuf,
         /// Rotor number (from 1).
         #[arg(long, default_value_t = 1)]
@@ -79,10 +83,14 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// k, M and η_max of the world's first transmitter and its receiver over a range of gaps.
+    /// k, M and η_max of the world's first transmitter and a vehicle's receiver over a range of
+    /// gaps.
     Coupling {
-        /// A world with `[coil]`.
+        /// A world with `[coil]` and a vehicle with a `[vehicle.receiver]`.
         world: PathBuf,
+        /// The vehicle whose receiver to use (default: the first that has one).
+        #[arg(long)]
+        vehicle: Option<String>,
         /// Gaps between the mid-planes, m.
         #[arg(long, value_name = "A:B:STEP", default_value = "0.05:0.2:0.01")]
         gap: String,
@@ -118,14 +126,37 @@ enum Command {
 
 fn coupling(
     world: &std::path::Path,
+    vehicle: Option<&str>,
     gap: &str,
     offset_m: f64,
     tilt_rad: f64,
     csv: bool,
 ) -> anyhow::Result<()> {
-    use crate::coil::{Coil, mutual, pose};
-    use crate::wpt;
+    use crate::wpt::circuit as wpt;
+    use crate::wpt::coil::{Coil, mutual, pose};
     let w = World::load(world)?;
+    let entry = match vehicle {
+        Some(name) => w.vehicle(name).with_context(|| {
+            let known: Vec<&str> = w.vehicles.iter().map(|v| v.name.as_str()).collect();
+            format!(
+                "{}: no vehicle `{name}` (known: {})",
+                world.display(),
+                known.join(", ")
+            )
+        })?,
+        None => w
+            .vehicles
+            .iter()
+            .find(|v| v.spec.receiver.is_some())
+            .with_context(|| format!("{}: no vehicle has a [vehicle.receiver]", world.display()))?,
+    };
+    let receiver = entry.spec.receiver.as_ref().with_context(|| {
+        format!(
+            "{}: vehicle `{}` has no [vehicle.receiver]",
+            world.display(),
+            entry.name
+        )
+    })?;
     let spec = w
         .spec
         .coil
@@ -137,7 +168,7 @@ fn coupling(
         .with_context(|| format!("{}: no [[coil.transmitter]]", world.display()))?;
     let dir = world.parent().unwrap_or_else(|| std::path::Path::new("."));
     let tx = Coil::load(&dir.join(&t.file))?;
-    let rx = Coil::load(&dir.join(&spec.receiver.file))?;
+    let rx = Coil::load(&dir.join(&receiver.file))?;
     anyhow::ensure!(
         offset_m.is_finite() && tilt_rad.is_finite(),
         "offset and tilt must be finite"
@@ -159,7 +190,7 @@ fn coupling(
             q1,
             q2,
             rx.omega_rad_s / std::f64::consts::TAU,
-            spec.receiver.load_ohm,
+            receiver.load_ohm,
             t.drive_voltage_v
         );
         println!(
@@ -179,7 +210,7 @@ fn coupling(
             }],
             rx.omega_rad_s,
             rx.spec.resistance_ohm,
-            spec.receiver.load_ohm,
+            receiver.load_ohm,
         );
         let (em, ro) = (
             wpt::eta_max(k, q1, q2),
@@ -223,8 +254,8 @@ fn sizing(
     range: Option<&str>,
     table: bool,
 ) -> anyhow::Result<()> {
-    use crate::sizing;
-    use crate::vehicle::Vehicle;
+    use crate::power::sizing;
+    use crate::power::vehicle_file::Vehicle;
     if table {
         println!(
             "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
@@ -344,7 +375,7 @@ fn sizing(
                 (c * 0.1, c * 4.0, c * 0.02)
             }
         };
-        crate::sizing::plot(&v, png, range)
+        crate::power::sizing::plot(&v, png, range)
             .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         if !json {
             println!("  wrote {}", png.display());
@@ -364,10 +395,8 @@ fn parse_set(items: &[String]) -> anyhow::Result<Vec<(String, String)>> {
         .collect()
 }
 
-fn load(world: &std::path::Path, overrides: &[(String, String)]) -> anyhow::Result<(World, Model)> {
-    let w = World::load_with_overrides(world, overrides)?;
-    let m = Model::load(&w.model_path())?;
-    Ok((w, m))
+fn load(world: &std::path::Path, overrides: &[(String, String)]) -> anyhow::Result<World> {
+    Ok(World::load_with_overrides(world, overrides)?)
 }
 
 /// Parses the command line and runs the command.
@@ -381,6 +410,7 @@ pub fn run() -> anyhow::Result<()> {
             duration,
             seed,
             set,
+            threads,
         } => {
             let mut overrides = parse_set(&set)?;
             if let Some(d) = duration {
@@ -389,18 +419,27 @@ pub fn run() -> anyhow::Result<()> {
             if let Some(s) = seed {
                 overrides.push(("seed".into(), s.to_string()));
             }
-            let (w, m) = load(&world, &overrides)?;
+            let w = load(&world, &overrides)?;
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 record: record.clone(),
                 progress: std::io::stderr().is_terminal(),
+                threads,
             };
-            let outcome = run_world(&w, &m, &opts)?;
+            let outcome = run_world(&w, &opts)?;
             println!("{}", world.display());
             print!("{}", outcome.metrics.summary());
+            // A fleet prints its first vehicles; every vehicle's metrics are in its folder.
+            const SHOWN: usize = 8;
+            for (name, m) in outcome.vehicles.iter().take(SHOWN) {
+                println!(" {name}");
+                print!("{}", m.summary());
+            }
+            if outcome.vehicles.len() > SHOWN {
+                println!(" … and {} more vehicles", outcome.vehicles.len() - SHOWN);
+            }
             println!(
-                "  wrote {}/metrics.json, {}/timeseries.csv",
-                out.display(),
+                "  wrote {}/metrics.json and <vehicle>/timeseries.csv, <vehicle>/metrics.json",
                 out.display()
             );
             if let Some(r) = &record {
@@ -431,12 +470,16 @@ pub fn run() -> anyhow::Result<()> {
         } => {
             let groups = set
                 .iter()
-                .map(|g| crate::sweep::parse_group(g).map_err(anyhow::Error::msg))
+                .map(|g| crate::io::sweep::parse_group(g).map_err(anyhow::Error::msg))
                 .collect::<anyhow::Result<Vec<_>>>()?;
-            let rows =
-                crate::sweep::run_sweep(&world, &groups, jobs, std::io::stderr().is_terminal())?;
-            let path = crate::sweep::csv_path(&out);
-            crate::sweep::write_csv(&path, &rows)?;
+            let rows = crate::io::sweep::run_sweep(
+                &world,
+                &groups,
+                jobs,
+                std::io::stderr().is_terminal(),
+            )?;
+            let path = crate::io::sweep::csv_path(&out);
+            crate::io::sweep::write_csv(&path, &rows)?;
             let failed = rows.iter().filter(|r| r.error.is_some()).count();
             println!(
                 "{}: {} runs, {} failed",
@@ -450,9 +493,15 @@ pub fn run() -> anyhow::Result<()> {
                     .iter()
                     .map(|(k, v)| format!("{k}={v}"))
                     .collect();
+                // Columns of the first vehicle (bench worlds: `bench.`).
+                let prefix = r
+                    .metrics
+                    .keys()
+                    .find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
+                    .unwrap_or_default();
                 let m = |k: &str, scale: f64| {
                     r.metrics
-                        .get(k)
+                        .get(&format!("{prefix}.{k}"))
                         .filter(|v| v.is_finite())
                         .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
                 };
@@ -481,8 +530,8 @@ pub fn run() -> anyhow::Result<()> {
                 radius_m > 0.0 && radius_m.is_finite(),
                 "--radius-m must be > 0"
             );
-            let pts = crate::identify::read_points(&timeseries, rotor, from_s)?;
-            let fit = crate::identify::fit(&pts, radius_m).with_context(|| {
+            let pts = crate::estimate::identify::read_points(&timeseries, rotor, from_s)?;
+            let fit = crate::estimate::identify::fit(&pts, radius_m).with_context(|| {
                 format!(
                     "{}: too few usable points ({}) to fit",
                     timeseries.display(),
@@ -504,22 +553,29 @@ pub fn run() -> anyhow::Result<()> {
         }
         Command::Coupling {
             world,
+            vehicle,
             gap,
             offset_m,
             tilt_rad,
             csv,
-        } => coupling(&world, &gap, offset_m, tilt_rad, csv)?,
+        } => coupling(&world, vehicle.as_deref(), &gap, offset_m, tilt_rad, csv)?,
         Command::Check { world } => {
-            let (w, m) = load(&world, &[])?;
+            let w = load(&world, &[])?;
             // Building the simulation checks names and the rapier model as well.
-            crate::sim::Simulation::new(&w, &m)?;
-            println!(
-                "{}: ok ({} rotors, model {}, moving mass {:.3} kg)",
-                world.display(),
-                m.rotors.len(),
-                m.urdf_path.display(),
-                m.moving_mass_kg()
-            );
+            crate::sim::Simulation::new(&w)?;
+            println!("{}: ok ({} vehicles)", world.display(), w.vehicles.len());
+            for v in w.vehicles.iter().take(8) {
+                println!(
+                    "  {}: {} rotors, model {}, moving mass {:.3} kg",
+                    v.name,
+                    v.model.rotors.len(),
+                    v.model.urdf_path.display(),
+                    v.model.moving_mass_kg()
+                );
+            }
+            if w.vehicles.len() > 8 {
+                println!("  … and {} more", w.vehicles.len() - 8);
+            }
         }
     }
     Ok(())

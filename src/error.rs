@@ -8,13 +8,12 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The operating-system error.
-        #[source]
-        source: std::io::Error,
+        /// The operating-system error (in the message, not chained, so it is said once).
+        cause: std::io::Error,
     },
     /// A TOML file does not parse or does not match the schema.
     #[error("{path}:{line}:{column}: {message}")]
@@ -74,6 +73,14 @@ pub enum Error {
         /// Its value.
         value: f64,
     },
+    /// A command given to a running simulation was refused.
+    #[error("vehicle `{vehicle}`: {message}")]
+    Command {
+        /// The vehicle commanded.
+        vehicle: String,
+        /// Why.
+        message: String,
+    },
     /// A recording could not be written.
     #[error("recording {path}: {message}")]
     Recording {
@@ -92,7 +99,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 

@@ -1,45 +1,39 @@
 //! # dronecoil
 //!
-//! A simulator of drones flying close to wireless-charging coils: URDF vehicles in rapier3d,
-//! per-rotor ground effect found by ray casts, motor and current models, the controllers of
-//! paper 000's 2-DOF bench, headless runs with CSV/JSON outputs and Rerun recordings.
+//! A simulator of drones flying close to wireless-charging coils: URDF vehicles in rapier3d —
+//! paper 000's 2-DOF bench and multirotors with any number of rotors, many of them in one
+//! world — per-rotor ground effect found by ray casts, motor and current models, the
+//! current-based height estimator in the loop, coils with their mutual inductance, batteries,
+//! headless runs with CSV/JSON outputs and Rerun recordings.
 //!
-//! A run is [`world::World`] (a parsed, validated file) plus [`model::Model`] (URDF + sidecar)
-//! → [`sim::Simulation`] (owns the rapier sets, exposes `step()`), driven by [`run::run`].
+//! A run is a [`World`] (a parsed, validated file, or a [`WorldSpec`] built in code) →
+//! [`Simulation`] (owns the rapier world and the vehicles: `step()`, per-vehicle state,
+//! setpoints and external rotor commands) → observers driven by [`io::run::run`].
 //!
 //! ```no_run
-//! use dronecoil::{model::Model, world::World, run::{run, RunOptions}};
+//! use dronecoil::{World, io::run::{run, RunOptions}};
 //! let world = World::load("worlds/bench_hover_pitch.toml".as_ref())?;
-//! let model = Model::load(&world.model_path())?;
-//! let outcome = run(&world, &model, &RunOptions::default())?;
-//! println!("{:?}", outcome.metrics.z_track_rmse_m);
-//! # Ok::<(), dronecoil::error::Error>(())
+//! let outcome = run(&world, &RunOptions::default())?;
+//! let bench = outcome.vehicle("bench").and_then(|m| m.as_bench());
+//! println!("{:?}", bench.map(|b| b.z_track_rmse_m));
+//! # Ok::<(), dronecoil::Error>(())
 //! ```
+#![warn(missing_docs)]
 
 pub mod aero;
-pub mod battery;
+#[cfg(feature = "cli")]
 pub mod cli;
-pub mod coil;
+pub mod config;
 pub mod control;
+pub mod drive;
 pub mod error;
 pub mod estimate;
-pub mod identify;
-pub mod inductance;
-pub mod link;
-pub mod lump;
-pub mod model;
-pub mod motor;
-pub mod output;
-pub mod quad;
-#[cfg(feature = "rerun")]
-pub mod record;
-pub mod run;
+pub mod io;
+pub mod power;
 pub mod sim;
-pub mod sizing;
-pub mod sweep;
-pub mod toml_util;
-pub mod vehicle;
-pub mod world;
 pub mod wpt;
 
+pub use config::entry::VehicleSpec;
+pub use config::world::{World, WorldSpec};
 pub use error::{Error, Result};
+pub use sim::{Simulation, Vehicle};

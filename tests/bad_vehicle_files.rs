@@ -3,7 +3,7 @@
 
 mod common;
 
-use dronecoil::vehicle::Vehicle;
+use dronecoil::power::vehicle_file::Vehicle;
 use std::process::Command;
 
 fn with(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use dronecoil::run::{RunOptions, run};
+use dronecoil::io::run::{RunOptions, run};
 
 #[test]
 fn hover_and_pitch_hold_their_references_and_write_every_output() {

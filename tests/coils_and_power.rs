@@ -4,11 +4,11 @@
 
 mod common;
 
-use dronecoil::coil::{Axis, Coil, MutualTable, mutual, pose};
-use dronecoil::inductance::{
+use dronecoil::wpt;
+use dronecoil::wpt::coil::{Axis, Coil, MutualTable, mutual, pose};
+use dronecoil::wpt::inductance::{
     MU0, circle_polyline, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
 };
-use dronecoil::wpt;
 use rapier3d::na::{Isometry3, Point3, Vector3};
 
 #[test]
@@ -202,7 +202,7 @@ fn paper_coil_pair_has_the_papers_inductances_and_coupling() {
     );
     assert_eq!(
         tx.polyline.num_segments(),
-        20 * dronecoil::coil::POLYLINE_SEGMENTS
+        20 * dronecoil::wpt::coil::POLYLINE_SEGMENTS
     );
 }
 
@@ -262,11 +262,11 @@ fn bad_coil_files_give_clear_errors() {
 fn bench_ipt_couples_at_the_papers_k_and_efficiency() {
     let (world, model) = common::load("bench_ipt.toml", &[]);
     let dir = tempfile::tempdir().unwrap();
-    let opts = dronecoil::run::RunOptions {
+    let opts = dronecoil::io::run::RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = dronecoil::run::run(&world, &model, &opts).unwrap();
+    let out = dronecoil::io::run::run(&world, &model, &opts).unwrap();
     assert!(out.error.is_none());
     let m = &out.metrics;
     let (kmin, kmax) = (m.k_min.unwrap(), m.k_max.unwrap());

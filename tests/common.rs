@@ -1,8 +1,8 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use dronecoil::model::Model;
-use dronecoil::world::World;
+use dronecoil::config::model::Model;
+use dronecoil::config::world::World;
 use std::path::{Path, PathBuf};
 
 /// The crate's root folder.

@@ -4,8 +4,8 @@
 
 mod common;
 
-use dronecoil::run::{RunOptions, run};
-use dronecoil::sweep::{parse_group, run_sweep};
+use dronecoil::io::run::{RunOptions, run};
+use dronecoil::io::sweep::{parse_group, run_sweep};
 
 #[test]
 fn noise_free_estimate_meets_the_papers_simulation_bounds() {
@@ -110,8 +110,8 @@ fn identify_recovers_ca_and_cb_from_noisy_currents() {
             .contains("nan")
     );
     for (rotor, ca, cb) in [(1, 3.11, 3.56), (2, 2.20, 2.97)] {
-        let pts = dronecoil::identify::read_points(&csv, rotor, 5.0).unwrap();
-        let fit = dronecoil::identify::fit(&pts, 0.34).unwrap();
+        let pts = dronecoil::estimate::identify::read_points(&csv, rotor, 5.0).unwrap();
+        let fit = dronecoil::estimate::identify::fit(&pts, 0.34).unwrap();
         assert!(
             (fit.ca / ca - 1.0).abs() < 0.02,
             "rotor {rotor}: Ca {} vs {ca}",
@@ -157,7 +157,7 @@ fn a_failed_run_is_a_row_not_a_lost_sweep() {
     assert!(rows[1].error.as_deref().unwrap().contains("dt_s"));
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("sweep.csv");
-    dronecoil::sweep::write_csv(&p, &rows).unwrap();
+    dronecoil::io::sweep::write_csv(&p, &rows).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
     assert!(

@@ -35,7 +35,7 @@ fn pad_under_one_rotor_changes_that_rotor_alone() {
 #[test]
 fn pad_world_hovers_level_with_unequal_ground_effect() {
     let (world, model) = common::load("bench_pad_offset.toml", &[("duration_s", "12.0")]);
-    let out = dronecoil::run::run(&world, &model, &Default::default()).unwrap();
+    let out = dronecoil::io::run::run(&world, &model, &Default::default()).unwrap();
     assert!(out.error.is_none());
     let m = &out.metrics;
     assert!(m.z_track_max_abs_err_m.unwrap() < 2e-3);

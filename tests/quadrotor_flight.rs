@@ -4,7 +4,7 @@
 
 mod common;
 
-use dronecoil::run::{RunOptions, run};
+use dronecoil::io::run::{RunOptions, run};
 
 fn columns(csv: &str) -> (Vec<String>, Vec<Vec<f64>>) {
     let mut lines = csv.lines();
@@ -36,8 +36,8 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
         ),
     )
     .unwrap();
-    let w = dronecoil::world::World::load(&world).unwrap();
-    let m = dronecoil::model::Model::load(&w.model_path()).unwrap();
+    let w = dronecoil::config::world::World::load(&world).unwrap();
+    let m = dronecoil::config::model::Model::load(&w.model_path()).unwrap();
     let mut sim = dronecoil::sim::Simulation::new(&w, &m).unwrap();
     let (mut sum, mut n) = (0.0, 0);
     while sim.time_s() < 12.0 {
@@ -53,16 +53,18 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
         }
     }
     let simulated = sum / n as f64;
-    let v =
-        dronecoil::vehicle::Vehicle::load(&common::path("models/vehicles/quadrotor.toml")).unwrap();
-    let predicted = dronecoil::sizing::report(&v).hover.battery_power_w;
+    let v = dronecoil::power::vehicle_file::Vehicle::load(&common::path(
+        "models/vehicles/quadrotor.toml",
+    ))
+    .unwrap();
+    let predicted = dronecoil::power::sizing::report(&v).hover.battery_power_w;
     assert!(
         (simulated / predicted - 1.0).abs() < 0.10,
         "simulated {simulated:.1} W, paper 001 predicts {predicted:.1} W"
     );
 }
 
-fn hover_pad_csv() -> (tempfile::TempDir, dronecoil::output::Metrics) {
+fn hover_pad_csv() -> (tempfile::TempDir, dronecoil::io::output::Metrics) {
     let (world, model) = common::load("quad_hover_pad.toml", &[("output.decimation", "1")]);
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use dronecoil::run::{RunOptions, run};
+use dronecoil::io::run::{RunOptions, run};
 
 #[test]
 fn recording_holds_scene_and_one_sample_per_logged_step() {
@@ -20,7 +20,7 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
     };
     let out = run(&world, &model, &opts).unwrap();
     assert!(out.error.is_none());
-    let counts = dronecoil::record::entity_row_counts(&rrd).unwrap();
+    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
     // 1000 steps, logged every 20 plus t = 0.
     let logged = 1000 / 20 + 1;
     for e in [
@@ -64,7 +64,7 @@ fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
         ..Default::default()
     };
     run(&world, &model, &opts).unwrap();
-    let counts = dronecoil::record::entity_row_counts(&rrd).unwrap();
+    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
     let logged = 500 / 20 + 1;
     for e in [
         "/signals/coupling_k",

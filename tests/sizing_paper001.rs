@@ -3,10 +3,10 @@
 
 mod common;
 
-use dronecoil::sizing::{
+use dronecoil::power::sizing::{
     self, best_endurance, closed_form_best_weight, endurance_at_weight, hover,
 };
-use dronecoil::vehicle::{Vehicle, air_density, air_viscosity};
+use dronecoil::power::vehicle_file::{Vehicle, air_density, air_viscosity};
 
 fn vehicle(name: &str) -> Vehicle {
     Vehicle::load(&common::path(&format!("models/vehicles/{name}"))).unwrap()

@@ -30,7 +30,7 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 /// Allocations of 1000 rapier steps of the bench's (lumped) multibody alone.
-fn rapier_alone(model: &dronecoil::model::Model) -> usize {
+fn rapier_alone(model: &dronecoil::config::model::Model) -> usize {
     use rapier3d::prelude::*;
     use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
     let mut w = PhysicsWorld::new();

@@ -4,8 +4,8 @@
 
 use super::{Rotor, Simulation, model_err, v3};
 use crate::error::Result;
-use crate::model::{Model, VehicleKind};
-use crate::world::{Feedback, World};
+use crate::config::model::{Model, VehicleKind};
+use crate::config::world::{Feedback, World};
 use rapier3d::prelude::*;
 
 /// What a free-flying vehicle adds to a sample.
@@ -45,10 +45,10 @@ pub struct FlightSample {
 
 /// The free-flying vehicle's runtime.
 pub(super) struct QuadRuntime {
-    pub(super) controller: crate::quad::QuadController,
-    pub(super) trajectory: crate::quad::Trajectory,
-    pub(super) plane: crate::quad::PlaneFit,
-    pub(super) battery: Option<(crate::battery::Battery, crate::battery::Battery)>,
+    pub(super) controller: crate::control::multirotor::QuadController,
+    pub(super) trajectory: crate::control::multirotor::Trajectory,
+    pub(super) plane: crate::control::multirotor::PlaneFit,
+    pub(super) battery: Option<(crate::power::battery::Battery, crate::power::battery::Battery)>,
     esc_efficiency: f64,
     avionics_power_w: f64,
     yaw_ref: f64,
@@ -116,7 +116,7 @@ pub(super) fn build(
                 .collect();
             let spins: Vec<f64> = rotors.iter().map(|r| r.spin).collect();
             let cq_cf = rotors[0].propeller.c_q / rotors[0].propeller.c_f;
-            let controller = crate::quad::QuadController::new(
+            let controller = crate::control::multirotor::QuadController::new(
                 world.spec.control.quad(),
                 *nominal_mass_kg,
                 *nominal_inertia_kg_m2,
@@ -133,20 +133,20 @@ pub(super) fn build(
                 .iter()
                 .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
                 .collect();
-            let plane = crate::quad::PlaneFit::new(&xy)
+            let plane = crate::control::multirotor::PlaneFit::new(&xy)
                 .ok_or_else(|| model_err(model, "rotor", "rotor hubs are collinear"))?;
             let battery = world.spec.battery.map(|b| {
-                let law = crate::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
+                let law = crate::power::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
                 let v0 = b.nominal_voltage_v.unwrap_or(3.7 * b.cells_series as f64);
                 let mut pack =
-                    crate::battery::Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
+                    crate::power::battery::Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
                 pack.charge_efficiency = b.charge_efficiency;
                 pack.soc_ceiling = b.soc_ceiling;
                 (pack.clone(), pack)
             });
             Some(QuadRuntime {
                 controller,
-                trajectory: crate::quad::Trajectory::new(traj_spec),
+                trajectory: crate::control::multirotor::Trajectory::new(traj_spec),
                 plane,
                 battery,
                 esc_efficiency: *esc_efficiency,
@@ -189,7 +189,7 @@ impl Simulation {
         let Some(f) = self.sample.flight.as_mut() else {
             return;
         };
-        let mut state = crate::quad::QuadState {
+        let mut state = crate::control::multirotor::QuadState {
             position_m: f.position_m,
             velocity_m_s: f.velocity_m_s,
             rpy_rad: f.rpy_rad,
@@ -254,12 +254,12 @@ impl Simulation {
     }
 
     /// The battery and its never-charged twin, for free flyers with a `[battery]`.
-    pub fn batteries(&self) -> Option<(&crate::battery::Battery, &crate::battery::Battery)> {
+    pub fn batteries(&self) -> Option<(&crate::power::battery::Battery, &crate::power::battery::Battery)> {
         self.quad.as_ref()?.battery.as_ref().map(|(a, b)| (a, b))
     }
 
     /// The trajectory of a free flyer.
-    pub fn trajectory(&self) -> Option<&crate::quad::Trajectory> {
+    pub fn trajectory(&self) -> Option<&crate::control::multirotor::Trajectory> {
         self.quad.as_ref().map(|q| &q.trajectory)
     }
 }

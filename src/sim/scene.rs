@@ -1,10 +1,20 @@
-//! What the recording needs of the scene: the world's static boxes and the vehicle's bodies
-//! with their URDF visuals (boxes and cylinders, in the link frames of the lumped model).
+//! The world's static geometry: the ground, the static boxes and a housing around each
+//! transmitter pad's windings, inserted as fixed colliders; the list the recording draws; and
+//! the ray casts of rotor heights.
+//!
+//! **Rays see the static geometry only**, never a vehicle (its own or another's): a rotor over
+//! another drone feels no ground effect from it. They are cast against the static colliders
+//! directly (an AABB test, then the exact shape), not through rapier's broad phase, whose tree
+//! also holds every vehicle collider; with a handful of static shapes that is the cheaper path.
 
-use crate::model::Model;
-use rapier3d::prelude::RigidBodyHandle;
+use super::groups;
+use crate::config::world::WorldSpec;
+use crate::wpt::link::Pads;
+use rapier3d::parry::bounding_volume::Aabb;
+use rapier3d::parry::query::{Ray, RayCast};
+use rapier3d::prelude::*;
 
-/// A static box of the world (ground or pad), kept for the recording.
+/// A static box of the world (ground or static box), kept for the recording.
 #[derive(Debug, Clone)]
 pub struct StaticBox {
     /// Name.
@@ -17,68 +27,161 @@ pub struct StaticBox {
     pub yaw_rad: f64,
 }
 
-/// A body of the vehicle, for the recording.
+/// A static collider: its shape, pose and bounding box, and its name for contact events.
 #[derive(Debug, Clone)]
-pub struct BodyInfo {
-    /// URDF link name.
-    pub name: String,
-    /// rapier handle.
-    pub handle: RigidBodyHandle,
-    /// Visual boxes and cylinders of the link, in the link frame.
-    pub visuals: Vec<Visual>,
+pub(crate) struct StaticShape {
+    pub(crate) name: String,
+    shape: SharedShape,
+    pose: Pose,
+    aabb: Aabb,
 }
 
-/// A visual primitive of a link, in the link frame.
-#[derive(Debug, Clone)]
-pub enum Visual {
-    /// Box with half-extents.
-    Box {
-        /// Offset from the link origin, m.
-        offset_m: [f64; 3],
-        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
-        rotation_xyzw: [f64; 4],
-        /// Half-extents, m.
-        half_extents_m: [f64; 3],
-    },
-    /// Cylinder along its own z axis.
-    Cylinder {
-        /// Offset from the link origin, m.
-        offset_m: [f64; 3],
-        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
-        rotation_xyzw: [f64; 4],
-        /// Radius, m.
-        radius_m: f64,
-        /// Length, m.
-        length_m: f64,
-    },
+/// The static scene.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Scene {
+    pub(crate) boxes: Vec<StaticBox>,
+    pub(crate) shapes: Vec<StaticShape>,
 }
 
-pub(super) fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
-    let Some(l) = model.lumped.links.iter().find(|l| l.name == link) else {
-        return Vec::new();
-    };
-    l.visual
-        .iter()
-        .filter_map(|v| {
-            let p = crate::lump::iso(&v.origin);
-            let t = p.translation.vector;
-            let q = p.rotation;
-            let offset_m = [t.x, t.y, t.z];
-            let rotation_xyzw = [q.i, q.j, q.k, q.w];
-            match &v.geometry {
-                urdf_rs::Geometry::Box { size } => Some(Visual::Box {
-                    offset_m,
-                    rotation_xyzw,
-                    half_extents_m: [size[0] / 2.0, size[1] / 2.0, size[2] / 2.0],
-                }),
-                urdf_rs::Geometry::Cylinder { radius, length } => Some(Visual::Cylinder {
-                    offset_m,
-                    rotation_xyzw,
-                    radius_m: *radius,
-                    length_m: *length,
-                }),
-                _ => None,
+/// `user_data` of a static collider: this bit plus its index in [`Scene::shapes`].
+pub(crate) const STATIC_TAG: u128 = 1 << 64;
+
+impl Scene {
+    /// Inserts the ground, the static boxes and the pad housings into `colliders`.
+    pub(crate) fn build(
+        spec: &WorldSpec,
+        pads: Option<&Pads>,
+        colliders: &mut ColliderSet,
+    ) -> Self {
+        let mut scene = Scene::default();
+        if spec.ground.enabled {
+            let h = spec.ground.half_extent_m;
+            let t = 0.05;
+            let center = [0.0, 0.0, spec.ground.height_m - t];
+            scene.add_box(
+                colliders,
+                StaticBox {
+                    name: "ground".into(),
+                    center_m: center,
+                    half_extents_m: [h, h, t],
+                    yaw_rad: 0.0,
+                },
+            );
+        }
+        for p in &spec.static_boxes {
+            scene.add_box(
+                colliders,
+                StaticBox {
+                    name: p.name.clone(),
+                    center_m: p.center_m,
+                    half_extents_m: [p.size_m[0] / 2.0, p.size_m[1] / 2.0, p.size_m[2] / 2.0],
+                    yaw_rad: p.yaw_rad,
+                },
+            );
+        }
+        for pad in pads.map_or(&[][..], |p| &p.pads) {
+            let t = pad.world_from_pad.translation.vector;
+            let r = pad.coil.outer_radius_m() + 0.01;
+            let half = pad.housing_thickness_m / 2.0;
+            let yaw = pad.world_from_pad.rotation.euler_angles().2;
+            // parry's cylinders stand along y: turn them onto z.
+            let rot = rapier3d::na::UnitQuaternion::from_euler_angles(0.0, 0.0, yaw)
+                * rapier3d::na::UnitQuaternion::from_euler_angles(
+                    std::f64::consts::FRAC_PI_2,
+                    0.0,
+                    0.0,
+                );
+            let (axis, angle) = rot
+                .axis_angle()
+                .map_or((rapier3d::na::Vector3::x_axis(), 0.0), |(a, g)| (a, g));
+            let pose = Pose::new(
+                Vector::new(t.x as Real, t.y as Real, t.z as Real),
+                Vector::new(
+                    (axis.x * angle) as Real,
+                    (axis.y * angle) as Real,
+                    (axis.z * angle) as Real,
+                ),
+            );
+            scene.add(
+                colliders,
+                format!("{} housing", pad.name),
+                SharedShape::cylinder(half as Real, r as Real),
+                pose,
+            );
+        }
+        scene
+    }
+
+    fn add_box(&mut self, colliders: &mut ColliderSet, b: StaticBox) {
+        let he = b.half_extents_m;
+        let pose = Pose::new(
+            Vector::new(
+                b.center_m[0] as Real,
+                b.center_m[1] as Real,
+                b.center_m[2] as Real,
+            ),
+            Vector::new(0.0, 0.0, b.yaw_rad as Real),
+        );
+        self.add(
+            colliders,
+            b.name.clone(),
+            SharedShape::cuboid(he[0] as Real, he[1] as Real, he[2] as Real),
+            pose,
+        );
+        self.boxes.push(b);
+    }
+
+    fn add(&mut self, colliders: &mut ColliderSet, name: String, shape: SharedShape, pose: Pose) {
+        let index = self.shapes.len() as u128;
+        colliders.insert(
+            ColliderBuilder::new(shape.clone())
+                .position(pose)
+                .collision_groups(groups::statics())
+                .user_data(STATIC_TAG | index),
+        );
+        let aabb = shape.compute_aabb(&pose);
+        self.shapes.push(StaticShape {
+            name,
+            shape,
+            pose,
+            aabb,
+        });
+    }
+
+    /// Distance along the unit vector `dir` from `origin` to the nearest static surface within
+    /// `max_m`.
+    pub(crate) fn cast_ray_m(&self, origin: Vector, dir: Vector, max_m: f64) -> Option<f64> {
+        let ray = Ray::new(origin, dir);
+        let mut best = max_m as Real;
+        let mut hit = false;
+        for s in &self.shapes {
+            if s.aabb.cast_local_ray(&ray, best, true).is_none() {
+                continue;
             }
-        })
-        .collect()
+            if let Some(toi) = s.shape.cast_ray(&s.pose, &ray, best, true)
+                && toi <= best
+            {
+                best = toi;
+                hit = true;
+            }
+        }
+        hit.then_some(best as f64)
+    }
+
+    /// Height of the static surface under `(x, y)`: a ray from 100 m above straight down.
+    pub(crate) fn elevation_m(&self, x: Real, y: Real) -> f64 {
+        let top = 100.0;
+        self.cast_ray_m(Vector::new(x, y, top as Real), -Vector::Z, 2.0 * top)
+            .map_or(0.0, |d| top - d)
+    }
+
+    /// The name of the static collider with `user_data`, if it is one.
+    pub(crate) fn name_of(&self, user_data: u128) -> Option<&str> {
+        if user_data & STATIC_TAG == 0 {
+            return None;
+        }
+        self.shapes
+            .get((user_data & !STATIC_TAG) as usize)
+            .map(|s| s.name.as_str())
+    }
 }

@@ -4,12 +4,12 @@
 //!
 //! The URDF is parsed with urdf-rs (the parser rapier3d-urdf uses) so that its errors can be
 //! reported with the file and line, and so that `<dynamics damping>` — which rapier3d-urdf
-//! ignores — can be applied to the multibody joints by [`crate::sim`].
+//! ignores — can be applied to the multibody joints by the simulation.
 
 use crate::aero::{GroundEffect, Propeller};
+use crate::config::toml_util;
+use crate::drive::motor::{EscParams, MotorParams};
 use crate::error::{Error, Result};
-use crate::motor::{EscParams, MotorParams};
-use crate::toml_util;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -30,8 +30,9 @@ pub enum VehicleKind {
         /// Nominal pitch inertia the controllers are designed on, kg·m² (Table I: 2.34).
         nominal_pitch_inertia_kg_m2: f64,
     },
-    /// A free-flying multirotor with four rotors.
-    Quadrotor {
+    /// A free-flying multirotor with three or more rotors (quadrotor, hexarotor, …).
+    #[serde(alias = "quadrotor")]
+    Multirotor {
         /// The body link (rotors and the receiver are lumped into it).
         body_link: String,
         /// Nominal mass, kg.
@@ -55,7 +56,7 @@ impl VehicleKind {
                 nominal_pitch_inertia_kg_m2,
                 ..
             } => (beam_link, *nominal_mass_kg, *nominal_pitch_inertia_kg_m2),
-            VehicleKind::Quadrotor {
+            VehicleKind::Multirotor {
                 body_link,
                 nominal_mass_kg,
                 nominal_inertia_kg_m2,
@@ -104,7 +105,7 @@ pub struct Model {
     /// The URDF with fixed joints lumped (one link per rigid group): what rapier simulates.
     pub lumped: urdf_rs::Robot,
     /// Every original link's body link and pose in it.
-    pub frames: crate::lump::Frames,
+    pub frames: crate::config::lump::Frames,
     /// The vehicle kind and its nominal values.
     pub kind: VehicleKind,
     /// Rotors, numbered from 1 in sidecar order.
@@ -119,7 +120,7 @@ impl Model {
         let sidecar_path = urdf_path.with_extension("toml");
         let side_src = toml_util::read_text(&sidecar_path)?;
         let sidecar: Sidecar = toml_util::from_str(&sidecar_path, &side_src)?;
-        let (lumped, frames) = crate::lump::lump_fixed_links(&robot);
+        let (lumped, frames) = crate::config::lump::lump_fixed_links(&robot);
         let model = Model {
             urdf_path: urdf_path.to_path_buf(),
             sidecar_path,
@@ -208,7 +209,7 @@ impl Model {
                 positive(*nominal_pitch_inertia_kg_m2)
                     .map_err(|m| side_err("vehicle.nominal_pitch_inertia_kg_m2".into(), m))?;
             }
-            VehicleKind::Quadrotor {
+            VehicleKind::Multirotor {
                 body_link,
                 nominal_mass_kg,
                 nominal_inertia_kg_m2,
@@ -232,11 +233,11 @@ impl Model {
                 }
                 non_negative(*avionics_power_w)
                     .map_err(|m| side_err("vehicle.avionics_power_w".into(), m))?;
-                if self.rotors.len() != 4 {
+                if self.rotors.len() < 3 {
                     return Err(side_err(
                         "rotor".into(),
                         format!(
-                            "a quadrotor needs 4 rotors, the file has {}",
+                            "a multirotor needs at least 3 rotors, the file has {}",
                             self.rotors.len()
                         ),
                     ));

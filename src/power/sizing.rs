@@ -15,8 +15,8 @@
 //! (`q4 = 9ρ·c75²·f2·k_tip²`); [`closed_form_best_weight`] uses the derived coefficients, and
 //! a test checks that its root is the stationary point of the simplified endurance.
 
-use crate::battery::DischargeLaw;
-use crate::vehicle::{G_M_S2, Vehicle};
+use crate::power::battery::DischargeLaw;
+use crate::power::vehicle_file::{G_M_S2, Vehicle};
 use serde::Serialize;
 
 const INCH_M: f64 = 0.0254;
@@ -340,6 +340,7 @@ pub fn endurance_curve(v: &Vehicle, from_ah: f64, to_ah: f64, step_ah: f64) -> V
 
 /// Draws endurance against capacity with the optimum (and the measured point) marked, as paper
 /// 001's Fig. 10.
+#[cfg(feature = "cli")]
 pub fn plot(v: &Vehicle, path: &std::path::Path, range_ah: (f64, f64, f64)) -> Result<(), String> {
     use plotters::prelude::*;
     let curve = endurance_curve(v, range_ah.0, range_ah.1, range_ah.2);

@@ -1,15 +1,11 @@
-//! Motor, ESC and current sensor of one rotor.
+//! Motor and ESC of one rotor.
 //!
 //! The motor follows paper 000 eq. (6): `J_ω·dω/dt + D_ω·ω = K_τ·I − C_Q·ω² − T_C` (the Coulomb
 //! torque opposes the rotation). The ESC closes a PI speed loop from `ω_ref` to a current command,
 //! with a feed-forward of the nominal steady current and a current limit; the current follows its
 //! command with a first-order lag of time constant `current_tau_s`, integrated exactly. The
 //! mechanical equation is integrated by explicit sub-steps of at most `current_tau_s`.
-//! The current sensor adds white Gaussian noise and a ripple at the rotor's rotation frequency.
 
-use rand::Rng;
-use rand::rngs::SmallRng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 /// Electrical and mechanical constants of a motor with its propeller.
@@ -138,37 +134,6 @@ impl Motor {
     }
 }
 
-/// The current sensor: truth + white noise + ripple at the rotation frequency.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CurrentSensor {
-    /// Standard deviation of the white noise, A.
-    #[serde(default)]
-    pub noise_std_a: f64,
-    /// Amplitude of the ripple at the rotor's rotation frequency, A.
-    #[serde(default)]
-    pub ripple_a: f64,
-}
-
-impl CurrentSensor {
-    /// One measurement of `state`'s current.
-    pub fn measure(&self, state: &MotorState, rng: &mut SmallRng) -> f64 {
-        let mut i = state.current_a;
-        if self.noise_std_a > 0.0 {
-            let n: f64 = StandardNormal.sample(rng);
-            i += self.noise_std_a * n;
-        }
-        if self.ripple_a > 0.0 {
-            i += self.ripple_a * state.angle_rad.sin();
-        }
-        // Keep the RNG stream independent of whether noise is on (same draws either way).
-        if self.noise_std_a == 0.0 {
-            let _: u32 = rng.random();
-        }
-        i
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -209,25 +174,5 @@ mod tests {
         let mut m = motor();
         m.step(800.0, 1e-3);
         assert!(m.state.current_a <= 60.0 + 1e-9);
-    }
-
-    #[test]
-    fn sensor_noise_has_the_configured_spread() {
-        use rand::SeedableRng;
-        let mut rng = SmallRng::seed_from_u64(7);
-        let s = CurrentSensor {
-            noise_std_a: 0.2,
-            ripple_a: 0.0,
-        };
-        let st = MotorState {
-            current_a: 10.0,
-            ..Default::default()
-        };
-        let n = 20000;
-        let xs: Vec<f64> = (0..n).map(|_| s.measure(&st, &mut rng)).collect();
-        let mean = xs.iter().sum::<f64>() / n as f64;
-        let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n as f64;
-        assert!((mean - 10.0).abs() < 0.01);
-        assert!((var.sqrt() - 0.2).abs() < 0.005);
     }
 }

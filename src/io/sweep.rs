@@ -6,10 +6,9 @@
 //! (`estimator.ca_scale:estimator.cb_scale=1:1,1.05:0.95`). Values are TOML (`0.95`, `"estimate"`,
 //! `[1, 2]`); commas inside brackets, braces or quotes do not split values.
 
+use crate::config::world::World;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::run::{RunOptions, run};
-use crate::world::World;
+use crate::io::run::{RunOptions, run};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -104,7 +103,7 @@ pub struct SweepRow {
 }
 
 /// Flattens metrics JSON into scalar columns: numbers as they are, booleans as 0/1, arrays of
-/// numbers as `name_w{k}` (one per steady window).
+/// numbers as `name_w{k}` (one per steady window); per vehicle these become `<name>.<key>`.
 fn scalars(v: &serde_json::Value) -> BTreeMap<String, f64> {
     let mut out = BTreeMap::new();
     if let serde_json::Value::Object(map) = v {
@@ -122,7 +121,12 @@ fn scalars(v: &serde_json::Value) -> BTreeMap<String, f64> {
                 serde_json::Value::Null => {
                     out.insert(k.clone(), f64::NAN);
                 }
-                serde_json::Value::Array(items) if k != "steady_windows_s" && k != "laps" => {
+                serde_json::Value::Array(items)
+                    if !matches!(
+                        k.as_str(),
+                        "steady_windows_s" | "laps" | "vehicles" | "collisions"
+                    ) =>
+                {
                     for (i, it) in items.iter().enumerate() {
                         out.insert(format!("{k}_w{i}"), it.as_f64().unwrap_or(f64::NAN));
                     }
@@ -137,11 +141,17 @@ fn scalars(v: &serde_json::Value) -> BTreeMap<String, f64> {
 fn one(world: &Path, overrides: &[(String, String)]) -> SweepRow {
     let result = (|| -> Result<(BTreeMap<String, f64>, Option<String>)> {
         let w = World::load_with_overrides(world, overrides)?;
-        let m = Model::load(&w.model_path())?;
-        let out = run(&w, &m, &RunOptions::default())?;
-        let json = serde_json::to_value(&out.metrics)
-            .map_err(|e| Error::invalid(world, "metrics", e.to_string()))?;
-        Ok((scalars(&json), out.error.map(|e| e.to_string())))
+        let out = run(&w, &RunOptions::default())?;
+        let json = |r: serde_json::Result<serde_json::Value>| {
+            r.map_err(|e| Error::invalid(world, "metrics", e.to_string()))
+        };
+        let mut cols = scalars(&json(serde_json::to_value(&out.metrics))?);
+        for (name, m) in &out.vehicles {
+            for (k, v) in scalars(&json(serde_json::to_value(m))?) {
+                cols.insert(format!("{name}.{k}"), v);
+            }
+        }
+        Ok((cols, out.error.map(|e| e.to_string())))
     })();
     match result {
         Ok((metrics, error)) => SweepRow {

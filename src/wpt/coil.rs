@@ -1,6 +1,6 @@
 //! Coils: winding descriptions (`models/coils/*.toml`), their geometry as parry polylines, their
 //! self-inductance, and the mutual inductance of a transmitter–receiver pair at any relative
-//! pose — exact (see [`crate::inductance`]) or from a table over (gap, lateral offset, tilt)
+//! pose — exact (see [`crate::wpt::inductance`]) or from a table over (gap, lateral offset, tilt)
 //! built at start-up from the exact integral and interpolated by tricubic Lagrange polynomials.
 //!
 //! Frames: a coil's frame has its axis along +z and its origin at the centre of its mid-plane.
@@ -9,11 +9,11 @@
 //! and the tilt about the receiver's own y axis through its centre (positive tilting its normal
 //! towards +x).
 
+use crate::config::toml_util;
 use crate::error::{Error, Result};
-use crate::inductance::{
+use crate::wpt::inductance::{
     loop_self_inductance, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
 };
-use crate::toml_util;
 use rapier3d::na::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -109,7 +109,7 @@ impl Turn {
     pub fn polyline(&self, segments: usize) -> Vec<Point3<f64>> {
         match *self {
             Turn::Circle { radius_m, z_m } => {
-                crate::inductance::circle_polyline(radius_m, z_m, segments)
+                crate::wpt::inductance::circle_polyline(radius_m, z_m, segments)
             }
             Turn::Rect { sx_m, sy_m, z_m } => {
                 let (x, y) = (sx_m / 2.0, sy_m / 2.0);
@@ -159,7 +159,7 @@ impl Coil {
 
     /// Builds a coil from its description; `err` makes the error for a field.
     pub fn build(path: &Path, spec: CoilSpec, err: &dyn Fn(&str, String) -> Error) -> Result<Self> {
-        let pos = |f: &str, v: f64| crate::model::positive(v).map_err(|m| err(f, m));
+        let pos = |f: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(f, m));
         if spec.turns_radial == 0 {
             return Err(err("turns_radial", "must be ≥ 1".into()));
         }
@@ -278,7 +278,7 @@ impl Coil {
 
     /// Quality factor at the resonant frequency.
     pub fn quality(&self) -> f64 {
-        crate::wpt::quality(
+        crate::wpt::circuit::quality(
             self.omega_rad_s,
             self.inductance_h,
             self.spec.resistance_ohm,
@@ -319,7 +319,7 @@ pub fn turn_self_inductance(t: &Turn, r_w: f64) -> f64 {
             sx_m: w, sy_m: h, ..
         } => {
             let d = (h * h + w * w).sqrt();
-            crate::inductance::MU0 / std::f64::consts::PI
+            crate::wpt::inductance::MU0 / std::f64::consts::PI
                 * (h * (2.0 * h / r_w).ln() + w * (2.0 * w / r_w).ln() - 2.0 * (h + w) + 2.0 * d
                     - h * (h / w).asinh()
                     - w * (w / h).asinh())

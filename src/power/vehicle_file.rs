@@ -1,9 +1,9 @@
 //! Vehicle files for paper 001's sizing (`models/vehicles/*.toml`): platform, propeller, drive
 //! efficiency, optional battery and atmosphere, plus the paper's measured values.
 
-use crate::battery::DischargeLaw;
+use crate::config::toml_util;
 use crate::error::{Error, Result};
-use crate::toml_util;
+use crate::power::battery::DischargeLaw;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -240,7 +240,8 @@ impl Vehicle {
             field: field.to_string(),
             message,
         };
-        let pos = |field: &str, v: f64| crate::model::positive(v).map_err(|m| err(field, m));
+        let pos =
+            |field: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(field, m));
         let f = &self.file;
         if f.vehicle.rotors == 0 {
             return Err(err("vehicle.rotors", "must be ≥ 1".into()));
@@ -269,7 +270,7 @@ impl Vehicle {
                 ));
             }
         }
-        crate::model::non_negative(f.vehicle.avionics_power_w)
+        crate::config::model::non_negative(f.vehicle.avionics_power_w)
             .map_err(|m| err("vehicle.avionics_power_w", m))?;
         for (k, v) in [
             ("vehicle.dihedral_deg", f.vehicle.dihedral_deg),
@@ -407,7 +408,7 @@ impl Vehicle {
         let t = b
             .temperature_c
             .or(self.file.atmosphere.temperature_c)
-            .unwrap_or(crate::battery::REFERENCE_TEMPERATURE_C);
+            .unwrap_or(crate::power::battery::REFERENCE_TEMPERATURE_C);
         let base = DischargeLaw::lipo(b.cells_series, t);
         Some(DischargeLaw {
             delta: b.delta.unwrap_or(base.delta),

@@ -1,12 +1,17 @@
-//! The inductive link inside the simulation: the world's transmitter pads (`[[coil.transmitter]]`)
-//! and the receiver attached to a model link (`[coil.receiver]`). At the coupling rate the
-//! receiver's pose relative to every pad gives M (from the start-up table where the pose is in
-//! it, else the exact integral), k, and the link's powers by [`crate::wpt::solve`]; the values
-//! are held in between. Pads couple — are energised — when their k reaches `k_on`.
+//! The inductive links inside the simulation: the world's transmitter pads
+//! (`[[coil.transmitter]]`, shared by every vehicle) and each vehicle's receiver
+//! (`[vehicle.receiver]`, on one of its model's links). At the coupling rate a receiver's pose
+//! relative to every pad gives M (from a pose table where the pose is in it, else the exact
+//! integral), k, and the link's powers by [`crate::wpt::circuit::solve`]; the values are held in
+//! between. A pad is energised for a receiver when their k reaches `k_on`.
+//!
+//! Each receiver is solved on its own: a pad that two receivers couple to drives each of them as
+//! if the other were absent, and pads do not couple to each other. A pose table is built once
+//! for each distinct pair of transmitter and receiver coil files and shared by every vehicle.
 
-use crate::coil::{Axis, Coil, MutualTable, table_coordinates};
 use crate::error::{Error, Result};
-use crate::wpt::{self, Drive, LinkPower};
+use crate::wpt::circuit::{self, Drive, LinkPower};
+use crate::wpt::coil::{Axis, Coil, MutualTable, table_coordinates};
 use rapier3d::na::{Isometry3, Translation3, UnitQuaternion};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -16,15 +21,13 @@ use std::sync::Arc;
 /// `[coil]` of a world file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct LinkSpec {
+pub struct CoilWorldSpec {
     /// Coupling evaluations per second (default: 100 Hz).
     #[serde(default = "d_rate")]
     pub coupling_rate_hz: f64,
     /// A pad is energised when its k is at least this.
     #[serde(default = "d_k_on")]
     pub k_on: f64,
-    /// The receiver.
-    pub receiver: ReceiverSpec,
     /// The transmitter pads.
     #[serde(default)]
     pub transmitter: Vec<TransmitterSpec>,
@@ -46,13 +49,13 @@ fn d_k_on() -> f64 {
     0.02
 }
 
-/// `[coil.receiver]`.
+/// `[vehicle.receiver]`: a vehicle's receiver coil.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReceiverSpec {
     /// Coil file, relative to the world file.
     pub file: PathBuf,
-    /// The model link it is mounted on.
+    /// The model link it is mounted on (a link lumped into a body is found in that body).
     pub link: String,
     /// Its centre in the link frame, m.
     #[serde(default)]
@@ -146,16 +149,28 @@ pub struct Pad {
     pub name: String,
     /// Its coil.
     pub coil: Arc<Coil>,
+    /// Path of its coil file (tables are keyed by it).
+    pub coil_path: PathBuf,
     /// `world_from_pad`.
     pub world_from_pad: Isometry3<f64>,
     /// Source voltage, V.
     pub voltage_v: f64,
     /// Housing thickness, m.
     pub housing_thickness_m: f64,
-    table: Option<Arc<MutualTable>>,
 }
 
-/// The state of the link at one coupling evaluation.
+/// The world's transmitter pads with the link settings, and the pose tables built so far.
+#[derive(Debug)]
+pub struct Pads {
+    /// The pads, in file order.
+    pub pads: Vec<Pad>,
+    spec: CoilWorldSpec,
+    tables: HashMap<(PathBuf, PathBuf), Option<Arc<MutualTable>>>,
+    /// Steps between evaluations.
+    pub every_steps: u64,
+}
+
+/// The state of a receiver's link at one coupling evaluation.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct LinkSample {
     /// Largest coupling coefficient over the pads.
@@ -172,26 +187,6 @@ pub struct LinkSample {
     pub exact: bool,
 }
 
-/// The link: receiver, pads, buffers.
-#[derive(Debug, Clone)]
-pub struct Link {
-    /// The receiver coil.
-    pub receiver: Coil,
-    /// The link the receiver is mounted on.
-    pub receiver_link: String,
-    /// `link_from_receiver`.
-    pub link_from_receiver: Isometry3<f64>,
-    /// Load, Ω.
-    pub load_ohm: f64,
-    /// Pads.
-    pub pads: Vec<Pad>,
-    k_on: f64,
-    cutoff_m: f64,
-    drives: Vec<Drive>,
-    /// Steps between evaluations.
-    pub every_steps: u64,
-}
-
 fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(t[0], t[1], t[2]),
@@ -199,18 +194,17 @@ fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     )
 }
 
-impl Link {
-    /// Builds the link of a world (coil files resolved against `world_dir`); `err` names a field.
+impl Pads {
+    /// Builds the world's pads (coil files resolved against `world_dir`); `err` names a field.
     pub fn build(
-        spec: &LinkSpec,
+        spec: &CoilWorldSpec,
         world_dir: &Path,
         dt_s: f64,
         err: &dyn Fn(&str, String) -> Error,
     ) -> Result<Self> {
-        let pos = |f: &str, v: f64| crate::model::positive(v).map_err(|m| err(f, m));
+        let pos = |f: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(f, m));
         pos("coil.coupling_rate_hz", spec.coupling_rate_hz)?;
-        crate::model::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
-        pos("coil.receiver.load_ohm", spec.receiver.load_ohm)?;
+        crate::config::model::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
         pos("coil.cutoff_distance_m", spec.cutoff_distance_m)?;
         if spec.table.enabled {
             for (k, a) in [
@@ -222,88 +216,141 @@ impl Link {
                     .map_err(|m| err(&format!("coil.table.{k}"), m))?;
             }
         }
-        let receiver = Coil::load(&world_dir.join(&spec.receiver.file))?;
-        let mut coils: HashMap<PathBuf, (Arc<Coil>, Option<Arc<MutualTable>>)> = HashMap::new();
+        let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
         let mut pads = Vec::with_capacity(spec.transmitter.len());
         for (i, t) in spec.transmitter.iter().enumerate() {
             let f = |k: &str| format!("coil.transmitter[{i}].{k}");
-            crate::model::non_negative(t.drive_voltage_v)
+            crate::config::model::non_negative(t.drive_voltage_v)
                 .map_err(|m| err(&f("drive_voltage_v"), m))?;
             pos(&f("housing_thickness_m"), t.housing_thickness_m)?;
             if t.center_m.iter().any(|v| !v.is_finite()) || !t.yaw_rad.is_finite() {
                 return Err(err(&f("center_m"), "must be finite".into()));
             }
             let path = world_dir.join(&t.file);
-            if !coils.contains_key(&path) {
-                let c = Coil::load(&path)?;
-                let circular = c
-                    .turns
-                    .iter()
-                    .all(|t| matches!(t, crate::coil::Turn::Circle { .. }));
-                let table = (spec.table.enabled && circular).then(|| {
-                    Arc::new(MutualTable::build(
-                        &c,
-                        &receiver,
-                        spec.table.gap_m,
-                        spec.table.offset_m,
-                        spec.table.tilt_rad,
-                    ))
-                });
-                coils.insert(path.clone(), (Arc::new(c), table));
-            }
-            let (coil, table) = coils[&path].clone();
+            let coil = match coils.get(&path) {
+                Some(c) => c.clone(),
+                None => {
+                    let c = Arc::new(Coil::load(&path)?);
+                    coils.insert(path.clone(), c.clone());
+                    c
+                }
+            };
             pads.push(Pad {
                 name: t.name.clone(),
                 coil,
+                coil_path: path,
                 world_from_pad: iso_rpy(t.center_m, [0.0, 0.0, t.yaw_rad]),
                 voltage_v: t.drive_voltage_v,
                 housing_thickness_m: t.housing_thickness_m,
-                table,
             });
         }
         let every_steps = ((1.0 / (spec.coupling_rate_hz * dt_s)).round() as u64).max(1);
         Ok(Self {
-            receiver,
-            receiver_link: spec.receiver.link.clone(),
-            link_from_receiver: iso_rpy(spec.receiver.offset_m, spec.receiver.rpy_rad),
-            load_ohm: spec.receiver.load_ohm,
-            drives: Vec::with_capacity(pads.len()),
             pads,
-            k_on: spec.k_on,
-            cutoff_m: spec.cutoff_distance_m,
+            spec: spec.clone(),
+            tables: HashMap::new(),
             every_steps,
         })
     }
 
-    /// M between `pad` and the receiver at `world_from_receiver`, and whether it was exact.
-    pub fn pad_mutual(&self, pad: &Pad, world_from_receiver: &Isometry3<f64>) -> (f64, f64, bool) {
+    /// The pose table between the pad coil at `tx` and the receiver coil `rx` at `rx_path`,
+    /// built on first use (none for non-circular coils or with the table off).
+    fn table(&mut self, tx: &Pad, rx: &Coil, rx_path: &Path) -> Option<Arc<MutualTable>> {
+        let key = (tx.coil_path.clone(), rx_path.to_path_buf());
+        let spec = self.spec.table;
+        self.tables
+            .entry(key)
+            .or_insert_with(|| {
+                let circular = |c: &Coil| {
+                    c.turns
+                        .iter()
+                        .all(|t| matches!(t, crate::wpt::coil::Turn::Circle { .. }))
+                };
+                (spec.enabled && circular(&tx.coil)).then(|| {
+                    Arc::new(MutualTable::build(
+                        &tx.coil,
+                        rx,
+                        spec.gap_m,
+                        spec.offset_m,
+                        spec.tilt_rad,
+                    ))
+                })
+            })
+            .clone()
+    }
+
+    /// A receiver of coil file `path` (resolved), on a body, with its load.
+    pub fn receiver(
+        &mut self,
+        path: &Path,
+        body_from_receiver: Isometry3<f64>,
+        load_ohm: f64,
+    ) -> Result<Receiver> {
+        let coil = Arc::new(Coil::load(path)?);
+        let pads = self.pads.clone();
+        let tables = pads.iter().map(|p| self.table(p, &coil, path)).collect();
+        Ok(Receiver {
+            coil,
+            body_from_receiver,
+            load_ohm,
+            tables,
+            drives: Vec::with_capacity(self.pads.len()),
+            k_on: self.spec.k_on,
+            cutoff_m: self.spec.cutoff_distance_m,
+        })
+    }
+}
+
+/// A vehicle's receiver: its coil, its pose on its body, its load, and the tables to each pad.
+#[derive(Debug, Clone)]
+pub struct Receiver {
+    /// The receiver coil.
+    pub coil: Arc<Coil>,
+    /// Pose of the receiver in the body it rides on.
+    pub body_from_receiver: Isometry3<f64>,
+    /// Load, Ω.
+    pub load_ohm: f64,
+    tables: Vec<Option<Arc<MutualTable>>>,
+    drives: Vec<Drive>,
+    k_on: f64,
+    cutoff_m: f64,
+}
+
+impl Receiver {
+    /// M between `pad` (the `i`-th) and the receiver at `world_from_receiver`, the gap, and
+    /// whether the exact integral was needed.
+    pub fn pad_mutual(
+        &self,
+        i: usize,
+        pad: &Pad,
+        world_from_receiver: &Isometry3<f64>,
+    ) -> (f64, f64, bool) {
         let rel = pad.world_from_pad.inverse() * world_from_receiver;
         let gap = rel.translation.z;
         if rel.translation.vector.norm() > self.cutoff_m {
             return (0.0, gap, false);
         }
-        if let (Some(table), Some((g, o, t))) = (&pad.table, table_coordinates(&rel))
+        if let (Some(Some(table)), Some((g, o, t))) = (self.tables.get(i), table_coordinates(&rel))
             && let Some(m) = table.lookup(g, o, t)
         {
             return (m, gap, false);
         }
         (
-            crate::coil::mutual(&pad.coil, &self.receiver, &rel),
+            crate::wpt::coil::mutual(&pad.coil, &self.coil, &rel),
             gap,
             true,
         )
     }
 
-    /// Evaluates the link with the receiver at `world_from_receiver`.
-    pub fn evaluate(&mut self, world_from_receiver: &Isometry3<f64>) -> LinkSample {
+    /// Evaluates the link with the receiver at `world_from_receiver` against `pads`.
+    pub fn evaluate(&mut self, pads: &[Pad], world_from_receiver: &Isometry3<f64>) -> LinkSample {
         let mut best = LinkSample::default();
         let mut exact = false;
         self.drives.clear();
-        let l2 = self.receiver.inductance_h;
-        for i in 0..self.pads.len() {
-            let (m, gap, was_exact) = self.pad_mutual(&self.pads[i], world_from_receiver);
+        let l2 = self.coil.inductance_h;
+        for (i, pad) in pads.iter().enumerate() {
+            let (m, gap, was_exact) = self.pad_mutual(i, pad, world_from_receiver);
             exact |= was_exact;
-            let pad = &self.pads[i];
             let k = m / (pad.coil.inductance_h * l2).sqrt();
             if k.abs() > best.k.abs() || i == 0 {
                 best.k = k;
@@ -318,10 +365,10 @@ impl Link {
                 });
             }
         }
-        best.power = wpt::solve(
+        best.power = circuit::solve(
             &self.drives,
-            self.receiver.omega_rad_s,
-            self.receiver.spec.resistance_ohm,
+            self.coil.omega_rad_s,
+            self.coil.spec.resistance_ohm,
             self.load_ohm,
         );
         best.energised = self.drives.len() as u32;

@@ -1,0 +1,11 @@
+//! Configuration: world files (`[[vehicle]]` entries, static geometry, coils, outputs) with
+//! file:line errors and `--set` overrides, vehicle models (URDF + sidecar) and the lumping of
+//! fixed joints.
+
+pub mod entry;
+pub mod lump;
+pub mod model;
+pub mod overrides;
+pub mod toml_util;
+mod validate;
+pub mod world;

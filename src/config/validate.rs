@@ -1,0 +1,253 @@
+//! Validation of one `[[vehicle]]` entry: its values on their own ([`vehicle`]) and against the
+//! kind of its model ([`against_model`]): a bench takes a reference schedule and a start height,
+//! a multirotor a trajectory, a start position and a battery.
+
+use super::entry::{Feedback, VehicleSpec};
+use super::model::{Model, VehicleKind, non_negative, positive};
+use super::world::World;
+use crate::error::Result;
+
+/// Checks an entry's values.
+pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
+    let err = |f: &str, m: String| w.invalid_vehicle(i, f, m);
+    let pos = |f: &str, x: f64| positive(x).map_err(|m| err(f, m));
+    let nonneg = |f: &str, x: f64| non_negative(x).map_err(|m| err(f, m));
+    if v.name.is_empty()
+        || !v
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        return Err(err(
+            "name",
+            format!(
+                "`{}`: a vehicle name is letters, digits, `_` or `-` (it names folders and columns)",
+                v.name
+            ),
+        ));
+    }
+    if v.count == Some(0) {
+        return Err(err("count", "must be ≥ 1".into()));
+    }
+    if let Some(g) = v.grid {
+        if g.columns == 0 {
+            return Err(err("grid.columns", "must be ≥ 1".into()));
+        }
+        if g.spacing_m.iter().any(|x| !x.is_finite()) {
+            return Err(err("grid.spacing_m", "must be finite".into()));
+        }
+        if v.count.is_none() {
+            return Err(err("grid", "a grid needs a `count`".into()));
+        }
+    }
+    let s = &v.start;
+    for (f, x) in [
+        ("start.z_m", s.z_m),
+        ("start.pitch_rad", s.pitch_rad),
+        ("start.yaw_rad", s.yaw_rad),
+    ] {
+        if x.is_some_and(|x| !x.is_finite()) {
+            return Err(err(f, "must be finite".into()));
+        }
+    }
+    if s.position_m
+        .is_some_and(|p| p.iter().any(|x| !x.is_finite()))
+    {
+        return Err(err("start.position_m", "must be finite".into()));
+    }
+    pos("aero.cutoff_height_m", v.aero.cutoff_height_m)?;
+    for (name, ge) in &v.aero.ground_effect {
+        ge.validate()
+            .map_err(|(k, m)| err(&format!("aero.ground_effect.{name}.{k}"), m))?;
+    }
+    let c = &v.control;
+    if let Some(r) = c.rate_hz {
+        pos("control.rate_hz", r)?;
+        if r > 1.0 / w.spec.dt_s + 1e-9 {
+            return Err(err(
+                "control.rate_hz",
+                format!("must not exceed the physics rate {} Hz", 1.0 / w.spec.dt_s),
+            ));
+        }
+    }
+    for (k, x) in [
+        ("control.altitude_pole_rad_s", c.altitude_pole_rad_s),
+        ("control.pitch_pole_rad_s", c.pitch_pole_rad_s),
+        ("control.position_pole_rad_s", c.position_pole_rad_s),
+        ("control.attitude_pole_rad_s", c.attitude_pole_rad_s),
+        ("control.yaw_pole_rad_s", c.yaw_pole_rad_s),
+        ("control.max_tilt_rad", c.max_tilt_rad),
+        (
+            "control.integral_accel_limit_m_s2",
+            c.integral_accel_limit_m_s2,
+        ),
+    ] {
+        pos(k, x)?;
+    }
+    if c.max_tilt_rad >= std::f64::consts::FRAC_PI_2 {
+        return Err(err("control.max_tilt_rad", "must be below π/2".into()));
+    }
+    nonneg("control.dob_cutoff_rad_s", c.dob_cutoff_rad_s)?;
+    nonneg("control.pitch_dob_cutoff_rad_s", c.pitch_dob_cutoff_rad_s)?;
+    if !c.estimate_feedback_from_s.is_finite() {
+        return Err(err(
+            "control.estimate_feedback_from_s",
+            "must be finite".into(),
+        ));
+    }
+    v.estimator
+        .validate()
+        .map_err(|(k, m)| err(&format!("estimator.{k}"), m))?;
+    if c.feedback == Feedback::Estimate && !v.estimator.enabled {
+        return Err(err(
+            "control.feedback",
+            "\"estimate\" needs estimator.enabled = true".into(),
+        ));
+    }
+    nonneg("sensor.noise_std_a", v.sensor.noise_std_a)?;
+    nonneg("sensor.ripple_a", v.sensor.ripple_a)?;
+    for (key, segs) in [
+        ("reference.z", &v.reference.z),
+        ("reference.pitch", &v.reference.pitch),
+    ] {
+        let mut last = f64::NEG_INFINITY;
+        for (k, seg) in segs.iter().enumerate() {
+            let f = format!("{key}[{k}]");
+            if !(seg.t_s.is_finite() && seg.value.is_finite() && seg.ramp_s.is_finite())
+                || seg.ramp_s < 0.0
+            {
+                return Err(err(&f, "t_s, value must be finite and ramp_s ≥ 0".into()));
+            }
+            if seg.t_s < last {
+                return Err(err(&f, "segments must be in time order".into()));
+            }
+            last = seg.t_s;
+        }
+    }
+    if let Some(t) = &v.trajectory {
+        if t.waypoints.len() < 2 {
+            return Err(err(
+                "trajectory.waypoints",
+                "needs at least two waypoints".into(),
+            ));
+        }
+        for (k, wp) in t.waypoints.iter().enumerate() {
+            if wp.position_m.iter().any(|x| !x.is_finite())
+                || !(wp.speed_m_s.is_finite() && wp.speed_m_s > 0.0)
+                || !(wp.hold_s.is_finite() && wp.hold_s >= 0.0)
+            {
+                return Err(err(
+                    &format!("trajectory.waypoints[{k}]"),
+                    "position must be finite, speed_m_s > 0, hold_s ≥ 0".into(),
+                ));
+            }
+        }
+        if t.laps == 0 {
+            return Err(err("trajectory.laps", "must be ≥ 1".into()));
+        }
+        if !(t.start_hold_s.is_finite() && t.start_hold_s >= 0.0) {
+            return Err(err(
+                "trajectory.start_hold_s",
+                "must be finite and ≥ 0".into(),
+            ));
+        }
+    }
+    if let Some(b) = &v.battery {
+        if b.cells_series == 0 {
+            return Err(err("battery.cells_series", "must be ≥ 1".into()));
+        }
+        pos("battery.capacity_ah", b.capacity_ah)?;
+        if let Some(v0) = b.nominal_voltage_v {
+            pos("battery.nominal_voltage_v", v0)?;
+        }
+        if !b.temperature_c.is_finite() || b.temperature_c <= -273.15 {
+            return Err(err(
+                "battery.temperature_c",
+                "must be above absolute zero".into(),
+            ));
+        }
+        for (k, x) in [
+            ("battery.discharge_fraction", b.discharge_fraction),
+            ("battery.charge_efficiency", b.charge_efficiency),
+            ("battery.soc_ceiling", b.soc_ceiling),
+        ] {
+            if !(x > 0.0 && x <= 1.0) {
+                return Err(err(k, format!("must be in (0, 1], got {x}")));
+            }
+        }
+    }
+    if let Some(r) = &v.receiver {
+        pos("receiver.load_ohm", r.load_ohm)?;
+        if r.offset_m.iter().chain(&r.rpy_rad).any(|x| !x.is_finite()) {
+            return Err(err(
+                "receiver.offset_m",
+                "offset and rpy must be finite".into(),
+            ));
+        }
+        if w.spec.coil.is_none() {
+            return Err(err(
+                "receiver",
+                "a receiver needs the world's [coil] with its [[coil.transmitter]] pads".into(),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Checks an entry against its model's kind and rotor names.
+pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> Result<()> {
+    let err = |f: &str, msg: &str| w.invalid_vehicle(i, f, msg.to_string());
+    for name in v.aero.ground_effect.keys() {
+        if !m.rotors.iter().any(|r| &r.link == name) {
+            return Err(crate::error::Error::UnknownName {
+                path: w.path.clone(),
+                kind: "rotor (in aero.ground_effect)",
+                name: name.clone(),
+                known: m.rotors.iter().map(|r| r.link.clone()).collect(),
+            });
+        }
+    }
+    match m.kind {
+        VehicleKind::Bench { .. } => {
+            if v.start.position_m.is_some() || v.start.yaw_rad.is_some() {
+                return Err(err(
+                    "start",
+                    "a bench starts from `z_m` and `pitch_rad` (it is fixed to the world)",
+                ));
+            }
+            if v.trajectory.is_some() {
+                return Err(err(
+                    "trajectory",
+                    "a bench follows a `[vehicle.reference]`, not a trajectory",
+                ));
+            }
+            if v.battery.is_some() {
+                return Err(err("battery", "a bench is powered from the mains"));
+            }
+            if v.count.is_some_and(|c| c > 1) {
+                return Err(err("count", "a bench is fixed to the world: one per entry"));
+            }
+        }
+        VehicleKind::Multirotor { .. } => {
+            if v.start.z_m.is_some() || v.start.pitch_rad.is_some() {
+                return Err(err(
+                    "start",
+                    "a multirotor starts from `position_m` and `yaw_rad`",
+                ));
+            }
+            if !(v.reference.z.is_empty() && v.reference.pitch.is_empty()) {
+                return Err(err(
+                    "reference",
+                    "a multirotor follows a `[vehicle.trajectory]`, not a reference schedule",
+                ));
+            }
+            if v.trajectory.is_none() && v.start.position_m.is_none() {
+                return Err(err(
+                    "start.position_m",
+                    "a multirotor without a trajectory needs a start position (it holds it)",
+                ));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,513 @@
+//! World files: the schema of `worlds/*.toml` — world-level settings and `[[vehicle]]` entries —
+//! their validation with file:line errors, the expansion of `count`/`grid` into a fleet, and
+//! loading each distinct model once.
+
+use super::entry::{DEFAULT_BENCH_Z_M, Grid, Start, VehicleSpec};
+use super::model::{Model, VehicleKind};
+use super::toml_util;
+use crate::error::{Error, Result};
+use crate::wpt::link::CoilWorldSpec;
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// Largest time step accepted, s.
+pub const MAX_DT_S: f64 = 0.01;
+
+/// The world-file schema. Unknown fields are refused.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WorldSpec {
+    /// Physics time step, s (default 1 ms, at most 10 ms).
+    #[serde(default = "d_dt")]
+    pub dt_s: f64,
+    /// Simulated duration, s.
+    pub duration_s: f64,
+    /// Seed of every random stream (each stream also takes its owner's name).
+    #[serde(default)]
+    pub seed: u64,
+    /// Gravitational acceleration, m/s².
+    #[serde(default = "d_g")]
+    pub gravity_m_s2: f64,
+    /// The ground plane.
+    #[serde(default)]
+    pub ground: Ground,
+    /// Static boxes (roofs, steps, raised pads) that rotor rays and vehicles see.
+    #[serde(default, rename = "static_box")]
+    pub static_boxes: Vec<StaticBoxSpec>,
+    /// Transmitter pads (`[[coil.transmitter]]`) and the link settings.
+    #[serde(default)]
+    pub coil: Option<CoilWorldSpec>,
+    /// Windows for the steady-state metrics.
+    #[serde(default)]
+    pub metrics: MetricsSpec,
+    /// Output decimation.
+    #[serde(default)]
+    pub output: OutputSpec,
+    /// The vehicles.
+    #[serde(default, rename = "vehicle")]
+    pub vehicles: Vec<VehicleSpec>,
+}
+
+fn d_dt() -> f64 {
+    0.001
+}
+fn d_g() -> f64 {
+    9.81
+}
+
+impl WorldSpec {
+    /// A world of `duration_s` with every default (1 ms step, seed 0, g = 9.81 m/s², a 6 m × 6 m
+    /// ground, no coils) and no vehicles yet.
+    pub fn new(duration_s: f64) -> Self {
+        Self {
+            dt_s: d_dt(),
+            duration_s,
+            seed: 0,
+            gravity_m_s2: d_g(),
+            ground: Ground::default(),
+            static_boxes: Vec::new(),
+            coil: None,
+            metrics: MetricsSpec::default(),
+            output: OutputSpec::default(),
+            vehicles: Vec::new(),
+        }
+    }
+
+    /// Adds a vehicle entry.
+    pub fn with_vehicle(mut self, v: VehicleSpec) -> Self {
+        self.vehicles.push(v);
+        self
+    }
+
+    /// Adds a static box.
+    pub fn with_static_box(mut self, b: StaticBoxSpec) -> Self {
+        self.static_boxes.push(b);
+        self
+    }
+}
+
+impl VehicleSpec {
+    /// An entry named `name` flying `model` (a URDF path, relative to the world's folder) with
+    /// every default.
+    pub fn new(name: impl Into<String>, model: impl Into<PathBuf>) -> Self {
+        Self {
+            name: name.into(),
+            model: model.into(),
+            count: None,
+            grid: None,
+            start: Start::default(),
+            aero: Default::default(),
+            sensor: Default::default(),
+            estimator: Default::default(),
+            control: Default::default(),
+            reference: Default::default(),
+            trajectory: None,
+            battery: None,
+            receiver: None,
+        }
+    }
+}
+
+/// The ground: a large static box whose top face is at `height_m`.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ground {
+    /// Whether there is a ground at all.
+    #[serde(default = "d_true")]
+    pub enabled: bool,
+    /// Height of its top face, m.
+    #[serde(default)]
+    pub height_m: f64,
+    /// Half-extent in x and y, m.
+    #[serde(default = "d_ground_half")]
+    pub half_extent_m: f64,
+}
+fn d_true() -> bool {
+    true
+}
+fn d_ground_half() -> f64 {
+    3.0
+}
+impl Default for Ground {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            height_m: 0.0,
+            half_extent_m: d_ground_half(),
+        }
+    }
+}
+
+/// A static box: a roof, a step, a raised pad.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StaticBoxSpec {
+    /// Name (for contact events and the recording).
+    pub name: String,
+    /// Centre of the box in the world, m.
+    pub center_m: [f64; 3],
+    /// Full size of the box, m.
+    pub size_m: [f64; 3],
+    /// Rotation about world z, rad.
+    #[serde(default)]
+    pub yaw_rad: f64,
+}
+
+/// Steady-state windows and flight-metric settings.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MetricsSpec {
+    /// `[start, end]` pairs in seconds.
+    #[serde(default)]
+    pub steady_windows_s: Vec<[f64; 2]>,
+    /// The coil gap the flight aims at over the pads (for `gap_rmse_m`), m.
+    #[serde(default = "d_target_gap")]
+    pub target_gap_m: f64,
+    /// Samples whose reference is at least this high count as cruise, m.
+    #[serde(default = "d_cruise")]
+    pub cruise_min_height_m: f64,
+}
+fn d_target_gap() -> f64 {
+    0.1
+}
+fn d_cruise() -> f64 {
+    1.0
+}
+impl Default for MetricsSpec {
+    fn default() -> Self {
+        Self {
+            steady_windows_s: Vec::new(),
+            target_gap_m: d_target_gap(),
+            cruise_min_height_m: d_cruise(),
+        }
+    }
+}
+
+/// Output decimation.
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Write one CSV row every this many steps.
+    #[serde(default = "d_dec")]
+    pub decimation: u32,
+    /// Log to the recording every this many steps.
+    #[serde(default = "d_rec_dec")]
+    pub record_decimation: u32,
+}
+fn d_dec() -> u32 {
+    10
+}
+fn d_rec_dec() -> u32 {
+    20
+}
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            decimation: d_dec(),
+            record_decimation: d_rec_dec(),
+        }
+    }
+}
+
+/// One vehicle of the world after `count` is expanded: its name, its entry with the grid
+/// offset applied (start and every waypoint), and its model.
+#[derive(Debug, Clone)]
+pub struct VehicleEntry {
+    /// Unique name (`{name}{k}` for an entry with `count`).
+    pub name: String,
+    /// Index of the `[[vehicle]]` entry it came from.
+    pub entry_index: usize,
+    /// The entry, offset to this vehicle's grid cell.
+    pub spec: VehicleSpec,
+    /// Its grid offset, m.
+    pub offset_m: [f64; 3],
+    /// The loaded model.
+    pub model: Arc<Model>,
+}
+
+/// A parsed, validated world: the file (or a spec built in code), its vehicles expanded and
+/// their models loaded.
+#[derive(Debug, Clone)]
+pub struct World {
+    /// Where it was read from (a built world: a path inside its base folder).
+    pub path: PathBuf,
+    /// Its source text after overrides (kept to locate fields for errors; empty when built).
+    pub source: String,
+    /// The schema.
+    pub spec: WorldSpec,
+    /// The vehicles, expanded, in entry order.
+    pub vehicles: Vec<VehicleEntry>,
+}
+
+/// Top-level keys of the one-vehicle world form that `[[vehicle]]` replaced.
+const LEGACY_KEYS: [&str; 10] = [
+    "model",
+    "start",
+    "control",
+    "estimator",
+    "sensor",
+    "reference",
+    "trajectory",
+    "battery",
+    "aero",
+    "pad",
+];
+
+impl World {
+    /// Reads and validates a world file.
+    pub fn load(path: &Path) -> Result<Self> {
+        Self::load_with_overrides(path, &[])
+    }
+
+    /// Reads a world file, applies `key=value` overrides by dotted path (see
+    /// [`super::overrides`]), and validates it.
+    pub fn load_with_overrides(path: &Path, overrides: &[(String, String)]) -> Result<Self> {
+        let src = toml_util::read_text(path)?;
+        let source = if overrides.is_empty() {
+            src
+        } else {
+            super::overrides::apply(path, &src, overrides)?
+        };
+        refuse_legacy_form(path, &source)?;
+        let spec: WorldSpec = toml_util::from_str(path, &source)?;
+        Self::build(path.to_path_buf(), source, spec)
+    }
+
+    /// A world from a spec built in code; model and coil paths are resolved against `base_dir`.
+    pub fn from_spec(spec: WorldSpec, base_dir: &Path) -> Result<Self> {
+        Self::build(base_dir.join("<world built in code>"), String::new(), spec)
+    }
+
+    fn build(path: PathBuf, source: String, spec: WorldSpec) -> Result<Self> {
+        let mut world = World {
+            path,
+            source,
+            spec,
+            vehicles: Vec::new(),
+        };
+        world.validate()?;
+        world.vehicles = world.expand()?;
+        Ok(world)
+    }
+
+    /// The folder paths inside the world are relative to.
+    pub fn base_dir(&self) -> &Path {
+        self.path.parent().unwrap_or_else(|| Path::new("."))
+    }
+
+    /// The vehicle named `name`.
+    pub fn vehicle(&self, name: &str) -> Option<&VehicleEntry> {
+        self.vehicles.iter().find(|v| v.name == name)
+    }
+
+    /// An [`Error::Invalid`] for `field` of this world, with its line when written.
+    pub fn invalid(&self, field: &str, message: impl Into<String>) -> Error {
+        Error::Invalid {
+            path: self.path.clone(),
+            line: toml_util::locate(&self.source, field),
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// An [`Error::Invalid`] for `field` of the `entry`-th `[[vehicle]]`, named by the
+    /// vehicle's name and located at the entry's line.
+    pub fn invalid_vehicle(&self, entry: usize, field: &str, message: impl Into<String>) -> Error {
+        let name = self
+            .spec
+            .vehicles
+            .get(entry)
+            .map_or("?", |v| v.name.as_str());
+        let dotted = if field.is_empty() {
+            format!("vehicle[{entry}]")
+        } else {
+            format!("vehicle[{entry}].{field}")
+        };
+        Error::Invalid {
+            path: self.path.clone(),
+            line: toml_util::locate(&self.source, &dotted),
+            field: if field.is_empty() {
+                format!("vehicle.{name}")
+            } else {
+                format!("vehicle.{name}.{field}")
+            },
+            message: message.into(),
+        }
+    }
+
+    fn validate(&self) -> Result<()> {
+        let s = &self.spec;
+        let pos = |field: &str, v: f64| -> Result<()> {
+            super::model::positive(v).map_err(|m| self.invalid(field, m))
+        };
+        pos("dt_s", s.dt_s)?;
+        if s.dt_s > MAX_DT_S {
+            return Err(self.invalid("dt_s", format!("must be ≤ {MAX_DT_S} s, got {}", s.dt_s)));
+        }
+        pos("duration_s", s.duration_s)?;
+        if s.duration_s / s.dt_s > 1.0e10 {
+            return Err(self.invalid("duration_s", "more than 1e10 steps"));
+        }
+        pos("gravity_m_s2", s.gravity_m_s2)?;
+        pos("ground.half_extent_m", s.ground.half_extent_m)?;
+        if !s.ground.height_m.is_finite() {
+            return Err(self.invalid("ground.height_m", "must be finite"));
+        }
+        for (i, p) in s.static_boxes.iter().enumerate() {
+            if p.size_m.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+                return Err(self.invalid(
+                    &format!("static_box[{i}].size_m"),
+                    "every side must be finite and > 0",
+                ));
+            }
+            if p.center_m.iter().any(|v| !v.is_finite()) || !p.yaw_rad.is_finite() {
+                return Err(self.invalid(&format!("static_box[{i}].center_m"), "must be finite"));
+            }
+        }
+        for (i, w) in s.metrics.steady_windows_s.iter().enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[0] < w[1]) {
+                return Err(self.invalid(
+                    &format!("metrics.steady_windows_s[{i}]"),
+                    "must be [start, end] with start < end",
+                ));
+            }
+        }
+        pos("metrics.target_gap_m", s.metrics.target_gap_m)?;
+        if !s.metrics.cruise_min_height_m.is_finite() {
+            return Err(self.invalid("metrics.cruise_min_height_m", "must be finite"));
+        }
+        if s.output.decimation == 0 || s.output.record_decimation == 0 {
+            return Err(self.invalid("output", "decimations must be ≥ 1"));
+        }
+        if s.vehicles.is_empty() {
+            return Err(self.invalid(
+                "vehicle",
+                "the world has no vehicle: add a [[vehicle]] entry with `name` and `model`",
+            ));
+        }
+        for (i, v) in s.vehicles.iter().enumerate() {
+            super::validate::vehicle(self, i, v)?;
+        }
+        Ok(())
+    }
+
+    /// Expands `count` into vehicles, checks that names are unique, loads each model once and
+    /// checks each entry against its model's kind.
+    fn expand(&self) -> Result<Vec<VehicleEntry>> {
+        let mut models: HashMap<PathBuf, Arc<Model>> = HashMap::new();
+        let mut out: Vec<VehicleEntry> = Vec::new();
+        for (i, v) in self.spec.vehicles.iter().enumerate() {
+            let path = self.base_dir().join(&v.model);
+            let model = match models.get(&path) {
+                Some(m) => m.clone(),
+                None => {
+                    let m = Arc::new(Model::load(&path)?);
+                    models.insert(path.clone(), m.clone());
+                    m
+                }
+            };
+            super::validate::against_model(self, i, v, &model)?;
+            let count = v.count.unwrap_or(1);
+            let grid = v.grid.unwrap_or_else(|| Grid::default_for(count));
+            for k in 1..=count {
+                let name = if v.count.is_some() {
+                    format!("{}{k}", v.name)
+                } else {
+                    v.name.clone()
+                };
+                if let Some(prev) = out.iter().find(|e| e.name == name) {
+                    return Err(self.invalid_vehicle(
+                        i,
+                        "name",
+                        format!(
+                            "`{name}` is already the name of a vehicle (entry {}); names must be unique",
+                            prev.entry_index + 1
+                        ),
+                    ));
+                }
+                let offset_m = grid.offset_m(k);
+                let mut spec = v.clone();
+                if let VehicleKind::Multirotor { .. } = model.kind {
+                    offset_multirotor(&mut spec, offset_m);
+                }
+                out.push(VehicleEntry {
+                    name,
+                    entry_index: i,
+                    spec,
+                    offset_m,
+                    model: model.clone(),
+                });
+            }
+        }
+        Ok(out)
+    }
+}
+
+fn offset_multirotor(spec: &mut VehicleSpec, d: [f64; 3]) {
+    let add = |p: [f64; 3]| [p[0] + d[0], p[1] + d[1], p[2] + d[2]];
+    if let Some(t) = spec.trajectory.as_mut() {
+        for w in &mut t.waypoints {
+            w.position_m = add(w.position_m);
+        }
+    }
+    let first = spec
+        .trajectory
+        .as_ref()
+        .and_then(|t| t.waypoints.first())
+        .map(|w| w.position_m);
+    spec.start.position_m = match spec.start.position_m {
+        Some(p) => Some(add(p)),
+        None => first,
+    };
+}
+
+/// The bench start height and pitch of an entry.
+pub fn bench_start(start: &Start) -> (f64, f64) {
+    (
+        start.z_m.unwrap_or(DEFAULT_BENCH_Z_M),
+        start.pitch_rad.unwrap_or(0.0),
+    )
+}
+
+fn refuse_legacy_form(path: &Path, source: &str) -> Result<()> {
+    // Parse errors are left to the schema pass, which locates them.
+    let Ok(doc) = source.parse::<toml::Table>() else {
+        return Ok(());
+    };
+    let legacy: Vec<&str> = LEGACY_KEYS
+        .iter()
+        .copied()
+        .filter(|k| doc.contains_key(*k))
+        .collect();
+    let receiver = doc
+        .get("coil")
+        .and_then(|c| c.as_table())
+        .is_some_and(|c| c.contains_key("receiver"));
+    if legacy.is_empty() && !receiver {
+        return Ok(());
+    }
+    let first = legacy.first().copied().unwrap_or("coil.receiver");
+    let model = doc
+        .get("model")
+        .and_then(|m| m.as_str())
+        .unwrap_or("../models/quadrotor.urdf");
+    let keys: Vec<String> = legacy.iter().map(|k| format!("`{k}`")).collect();
+    Err(Error::Invalid {
+        path: path.to_path_buf(),
+        line: toml_util::locate(source, first),
+        field: first.to_string(),
+        message: format!(
+            "this world is in the old one-vehicle form (top-level {}{}). A world now lists its \
+             vehicles, each with its own settings; static boxes are `[[static_box]]` and the \
+             receiver belongs to its vehicle:\n\n    [[vehicle]]\n    name = \"quad\"\n    \
+             model = \"{model}\"\n    [vehicle.start]      # was [start]\n    \
+             [vehicle.control]    # was [control]; likewise estimator, sensor, aero,\n    \
+             [vehicle.receiver]   # reference, trajectory, battery; was [coil.receiver]\n\n    \
+             [[static_box]]       # was [[pad]]\n",
+            keys.join(", "),
+            if receiver { ", `[coil.receiver]`" } else { "" },
+        ),
+    })
+}

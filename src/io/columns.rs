@@ -1,0 +1,116 @@
+//! The column tables of `timeseries.csv`, one per vehicle type plus the per-rotor and link
+//! blocks. A header and its rows are both written from these tables, so they cannot drift
+//! apart.
+
+use crate::sim::{BenchSample, MultirotorSample, RotorSample};
+use crate::wpt::link::LinkSample;
+
+/// How a column is printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    /// `{:.6}` (time).
+    Time,
+    /// `{:.6e}`.
+    Float,
+    /// `{:.9e}` (slowly varying integrals).
+    Precise,
+    /// An integer or a flag (0/1).
+    Int,
+}
+
+/// One column: its name, format and getter.
+pub struct Column<S> {
+    /// Header name.
+    pub name: &'static str,
+    /// Print format.
+    pub format: Format,
+    /// The value of a sample.
+    pub get: fn(&S) -> f64,
+}
+
+macro_rules! col {
+    ($name:literal, $fmt:ident, |$s:ident| $e:expr) => {
+        Column {
+            name: $name,
+            format: Format::$fmt,
+            get: |$s| $e,
+        }
+    };
+}
+
+fn flag(b: bool) -> f64 {
+    f64::from(u8::from(b))
+}
+
+/// The bench's columns.
+pub const BENCH: &[Column<BenchSample>] = &[
+    col!("t_s", Time, |s| s.t_s),
+    col!("z_m", Float, |s| s.z_m),
+    col!("z_ref_m", Float, |s| s.z_ref_m),
+    col!("pitch_rad", Float, |s| s.pitch_rad),
+    col!("pitch_ref_rad", Float, |s| s.pitch_ref_rad),
+    col!("z_est_m", Float, |s| s.z_est_m),
+    col!("pitch_est_rad", Float, |s| s.pitch_est_rad),
+    col!("z_obs_m", Float, |s| s.z_obs_m),
+    col!("pitch_obs_rad", Float, |s| s.pitch_obs_rad),
+];
+
+/// The multirotor's columns.
+pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
+    col!("t_s", Time, |s| s.t_s),
+    col!("x_m", Float, |s| s.position_m[0]),
+    col!("y_m", Float, |s| s.position_m[1]),
+    col!("z_m", Float, |s| s.position_m[2]),
+    col!("x_ref_m", Float, |s| s.position_ref_m[0]),
+    col!("y_ref_m", Float, |s| s.position_ref_m[1]),
+    col!("z_ref_m", Float, |s| s.position_ref_m[2]),
+    col!("vx_m_s", Float, |s| s.velocity_m_s[0]),
+    col!("vy_m_s", Float, |s| s.velocity_m_s[1]),
+    col!("vz_m_s", Float, |s| s.velocity_m_s[2]),
+    col!("roll_rad", Float, |s| s.rpy_rad[0]),
+    col!("pitch_rad", Float, |s| s.rpy_rad[1]),
+    col!("yaw_rad", Float, |s| s.rpy_rad[2]),
+    col!("yaw_ref_rad", Float, |s| s.yaw_ref_rad),
+    col!("p_rad_s", Float, |s| s.rates_rad_s[0]),
+    col!("q_rad_s", Float, |s| s.rates_rad_s[1]),
+    col!("r_rad_s", Float, |s| s.rates_rad_s[2]),
+    col!("height_m", Float, |s| s.height_m),
+    col!("z_plane_m", Float, |s| s.z_plane_m),
+    col!("z_est_m", Float, |s| s.z_est_m),
+    col!("roll_est_rad", Float, |s| s.roll_est_rad),
+    col!("pitch_est_rad", Float, |s| s.pitch_est_rad),
+    col!("in_ge", Int, |s| flag(s.in_ge)),
+    col!("fb_estimate", Int, |s| flag(s.fb_estimate)),
+    col!("lap", Int, |s| f64::from(s.lap)),
+    col!("p_draw_w", Float, |s| s.power_draw_w),
+    col!("battery_current_a", Float, |s| s.battery_current_a),
+    col!("discharged_ah", Precise, |s| s.discharged_ah),
+    col!("soc", Float, |s| s.soc),
+];
+
+/// Each rotor's columns, as `rotor{i}_{name}`.
+pub const ROTOR: &[Column<RotorSample>] = &[
+    col!("height_m", Float, |r| r.height_m),
+    col!("omega_rad_s", Float, |r| r.omega_rad_s),
+    col!("omega_ref_rad_s", Float, |r| r.omega_ref_rad_s),
+    col!("thrust_n", Float, |r| r.thrust_n),
+    col!("thrust_ref_n", Float, |r| r.thrust_ref_n),
+    col!("ge_factor", Float, |r| r.ge_factor),
+    col!("current_a", Float, |r| r.current_a),
+    col!("current_meas_a", Float, |r| r.current_meas_a),
+    col!("thrust_req_n", Float, |r| r.thrust_req_n),
+    col!("current_ratio", Float, |r| r.current_ratio),
+    col!("height_est_m", Float, |r| r.height_est_m),
+    col!("est_saturated", Int, |r| flag(r.est_saturated)),
+];
+
+/// The link's columns, for a vehicle with a receiver.
+pub const LINK: &[Column<LinkSample>] = &[
+    col!("k", Float, |l| l.k),
+    col!("mutual_h", Float, |l| l.mutual_h),
+    col!("gap_m", Float, |l| l.gap_m),
+    col!("eta", Float, |l| l.power.efficiency),
+    col!("p_received_w", Float, |l| l.power.load_w),
+    col!("p_input_w", Float, |l| l.power.input_w),
+    col!("pads_energised", Int, |l| f64::from(l.energised)),
+];

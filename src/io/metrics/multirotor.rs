@@ -1,0 +1,414 @@
+//! A multirotor's metrics: position and altitude tracking over the steady windows (the whole run
+//! when the world has none), the current-based estimate's errors in ground effect (height
+//! against the plane through the true rotor heights, roll, pitch), the link, energy, and per
+//! lap of its trajectory the energy, the gap over the pads and the endurance extrapolated from
+//! the last lap.
+
+use super::{ErrStats, LinkMetrics, LinkStats, inside};
+use crate::sim::MultirotorSample;
+use serde::Serialize;
+
+/// A multirotor's `metrics.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct MultirotorMetrics {
+    /// RMS of |position − reference| over the steady windows, m.
+    pub position_track_rmse_m: Option<f64>,
+    /// Largest |position − reference| over the steady windows, m.
+    pub position_track_max_m: Option<f64>,
+    /// RMS of z − z_ref over the steady windows, m.
+    pub z_track_rmse_m: Option<f64>,
+    /// Samples scored for tracking.
+    pub steady_samples: u64,
+    /// Samples with every rotor in ground effect and the estimator on.
+    pub ge_samples: u64,
+    /// Mean of the current-based height minus the true plane height in ground effect, m.
+    pub z_est_mean_err_m: Option<f64>,
+    /// RMS of it, m.
+    pub z_est_rmsd_m: Option<f64>,
+    /// RMS of the current-based roll minus the true roll in ground effect, rad.
+    pub roll_est_rmsd_rad: Option<f64>,
+    /// RMS of the current-based pitch minus the true pitch in ground effect, rad.
+    pub pitch_est_rmsd_rad: Option<f64>,
+    /// Whether a non-finite state was ever seen.
+    pub nonfinite_seen: bool,
+    /// Energy drawn by motors, ESCs and avionics over the run, J.
+    pub energy_drawn_j: f64,
+    /// State of charge at the end (with a battery).
+    pub soc_final: Option<f64>,
+    /// The link, with a receiver.
+    #[serde(flatten, skip_serializing_if = "Option::is_none")]
+    pub link: Option<LinkMetrics>,
+    /// One entry per lap flown.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub laps: Vec<LapMetrics>,
+    /// Endurance extrapolated from the last lap until the discharge fraction, with charging,
+    /// min (none when the laps gain more than they spend, or without a battery).
+    pub endurance_with_charging_min: Option<f64>,
+    /// The same without charging, min.
+    pub endurance_without_charging_min: Option<f64>,
+    /// Whether the last lap gained more energy than it spent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy_positive_laps: Option<bool>,
+}
+
+/// What the lap metrics need to know about the flight.
+#[derive(Debug, Clone)]
+pub struct LapConfig {
+    /// `(start, end)` of each lap, s.
+    pub lap_times_s: Vec<(f64, f64)>,
+    /// Usable capacity `K·C_0`, Ah (none without a battery).
+    pub usable_ah: Option<f64>,
+    /// Target coil gap, m.
+    pub target_gap_m: f64,
+    /// Cruise threshold on the reference height, m.
+    pub cruise_min_height_m: f64,
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct LapAcc {
+    drawn: f64,
+    received: f64,
+    over_pads_s: f64,
+    n_pad: u64,
+    k_sum: f64,
+    k_min: f64,
+    eta_sum: f64,
+    gap_sum: f64,
+    gap_sq: f64,
+    n_ge: u64,
+    z_sq: f64,
+    roll_sq: f64,
+    pitch_sq: f64,
+    n_cruise: u64,
+    cruise_sq: f64,
+    cruise_max: f64,
+    c_start: Option<(f64, f64)>,
+    c_end: (f64, f64),
+}
+
+/// One lap of a flight.
+#[derive(Debug, Clone, Serialize)]
+pub struct LapMetrics {
+    /// Lap number (from 1).
+    pub lap: u32,
+    /// Whether the lap was flown to its end.
+    pub completed: bool,
+    /// Start and end, s.
+    pub time_s: [f64; 2],
+    /// Energy drawn from the battery, J.
+    pub energy_drawn_j: f64,
+    /// Energy received from the pads, J.
+    pub energy_received_j: f64,
+    /// Drawn − received, J.
+    pub net_energy_j: f64,
+    /// Time with a pad energised, s.
+    pub time_over_pads_s: f64,
+    /// Mean k over the pads.
+    pub k_mean: Option<f64>,
+    /// Smallest k over the pads.
+    pub k_min: Option<f64>,
+    /// Mean link efficiency over the pads.
+    pub eta_mean: Option<f64>,
+    /// Mean coil gap over the pads, m.
+    pub gap_mean_m: Option<f64>,
+    /// RMS of gap − target over the pads, m.
+    pub gap_rmse_m: Option<f64>,
+    /// RMSD of the current-based height in ground effect, m.
+    pub z_est_rmsd_m: Option<f64>,
+    /// RMSD of the current-based roll in ground effect, rad.
+    pub roll_est_rmsd_rad: Option<f64>,
+    /// RMSD of the current-based pitch in ground effect, rad.
+    pub pitch_est_rmsd_rad: Option<f64>,
+    /// RMS position error while cruising, m.
+    pub cruise_track_rmse_m: Option<f64>,
+    /// Largest position error while cruising, m.
+    pub cruise_track_max_m: Option<f64>,
+    /// Capacity discharged over the lap (net of charging), Ah.
+    pub discharged_ah: f64,
+    /// The same without charging, Ah.
+    pub discharged_no_charge_ah: f64,
+}
+
+/// Running sums of a multirotor's metrics.
+#[derive(Debug, Clone)]
+pub struct MultirotorAccumulator {
+    windows: Vec<[f64; 2]>,
+    laps_cfg: Option<LapConfig>,
+    laps: Vec<LapAcc>,
+    pos: ErrStats,
+    z: ErrStats,
+    est_z: ErrStats,
+    est_roll: ErrStats,
+    est_pitch: ErrStats,
+    link: LinkStats,
+    drawn_j: f64,
+    soc: Option<f64>,
+    nonfinite: bool,
+    last_t: f64,
+}
+
+impl MultirotorAccumulator {
+    /// Over `windows` (the whole run when empty), with laps when `laps` is given.
+    pub fn new(windows: &[[f64; 2]], laps: Option<LapConfig>) -> Self {
+        let n = laps.as_ref().map_or(0, |c| c.lap_times_s.len());
+        Self {
+            windows: windows.to_vec(),
+            laps_cfg: laps,
+            laps: vec![
+                LapAcc {
+                    k_min: f64::INFINITY,
+                    ..Default::default()
+                };
+                n
+            ],
+            pos: ErrStats::default(),
+            z: ErrStats::default(),
+            est_z: ErrStats::default(),
+            est_roll: ErrStats::default(),
+            est_pitch: ErrStats::default(),
+            link: LinkStats::default(),
+            drawn_j: 0.0,
+            soc: None,
+            nonfinite: false,
+            last_t: f64::NAN,
+        }
+    }
+
+    /// Folds in one sample.
+    pub fn add(&mut self, s: &MultirotorSample, has_battery: bool) {
+        let dt = if self.last_t.is_finite() {
+            s.t_s - self.last_t
+        } else {
+            0.0
+        };
+        self.last_t = s.t_s;
+        if s.position_m
+            .iter()
+            .chain(&s.rpy_rad)
+            .any(|x| !x.is_finite())
+        {
+            self.nonfinite = true;
+        }
+        self.drawn_j += s.power_draw_w * dt;
+        if has_battery {
+            self.soc = Some(s.soc);
+        }
+        let steady = self.windows.is_empty() || inside(&self.windows, s.t_s);
+        if let Some(l) = &s.link {
+            self.link.add_energy(l, dt, steady);
+        }
+        let err: f64 = (0..3)
+            .map(|i| (s.position_m[i] - s.position_ref_m[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if steady {
+            self.pos.add(err);
+            self.z.add(s.position_m[2] - s.position_ref_m[2]);
+            if let Some(l) = &s.link {
+                self.link.add_steady(l);
+            }
+            if s.estimator_on && s.in_ge {
+                self.est_z.add(s.z_est_m - s.z_plane_m);
+                self.est_roll.add(s.roll_est_rad - s.rpy_rad[0]);
+                self.est_pitch.add(s.pitch_est_rad - s.rpy_rad[1]);
+            }
+        }
+        self.add_lap(s, dt, err);
+    }
+
+    fn add_lap(&mut self, s: &MultirotorSample, dt: f64, err: f64) {
+        let Some(cfg) = &self.laps_cfg else { return };
+        let Some(k) = cfg
+            .lap_times_s
+            .iter()
+            .position(|(a, b)| s.t_s >= *a && s.t_s < *b)
+        else {
+            return;
+        };
+        let l = &mut self.laps[k];
+        if l.c_start.is_none() {
+            l.c_start = Some((s.discharged_ah, s.discharged_no_charge_ah));
+        }
+        l.c_end = (s.discharged_ah, s.discharged_no_charge_ah);
+        l.drawn += s.power_draw_w * dt;
+        if let Some(link) = &s.link {
+            l.received += link.power.load_w * dt;
+            if link.energised > 0 {
+                l.over_pads_s += dt;
+                l.n_pad += 1;
+                l.k_sum += link.k;
+                l.k_min = l.k_min.min(link.k);
+                l.eta_sum += link.power.efficiency;
+                l.gap_sum += link.gap_m;
+                let e = link.gap_m - cfg.target_gap_m;
+                l.gap_sq += e * e;
+            }
+        }
+        if s.estimator_on && s.in_ge {
+            l.n_ge += 1;
+            l.z_sq += (s.z_est_m - s.z_plane_m).powi(2);
+            l.roll_sq += (s.roll_est_rad - s.rpy_rad[0]).powi(2);
+            l.pitch_sq += (s.pitch_est_rad - s.rpy_rad[1]).powi(2);
+        }
+        if s.position_ref_m[2] >= cfg.cruise_min_height_m {
+            l.n_cruise += 1;
+            l.cruise_sq += err * err;
+            l.cruise_max = l.cruise_max.max(err);
+        }
+    }
+
+    fn finish_laps(&self) -> (Vec<LapMetrics>, Option<f64>, Option<f64>) {
+        let Some(cfg) = &self.laps_cfg else {
+            return (Vec::new(), None, None);
+        };
+        let mut out = Vec::new();
+        for (i, l) in self.laps.iter().enumerate() {
+            let Some(c0) = l.c_start else { continue };
+            let n = |c: u64| (c > 0).then_some(c as f64);
+            let rms = |sq: f64, c: u64| n(c).map(|c| (sq / c).sqrt());
+            out.push(LapMetrics {
+                lap: i as u32 + 1,
+                completed: self.last_t >= cfg.lap_times_s[i].1 - 1e-6,
+                time_s: [cfg.lap_times_s[i].0, cfg.lap_times_s[i].1],
+                energy_drawn_j: l.drawn,
+                energy_received_j: l.received,
+                net_energy_j: l.drawn - l.received,
+                time_over_pads_s: l.over_pads_s,
+                k_mean: n(l.n_pad).map(|c| l.k_sum / c),
+                k_min: n(l.n_pad).map(|_| l.k_min),
+                eta_mean: n(l.n_pad).map(|c| l.eta_sum / c),
+                gap_mean_m: n(l.n_pad).map(|c| l.gap_sum / c),
+                gap_rmse_m: rms(l.gap_sq, l.n_pad),
+                z_est_rmsd_m: rms(l.z_sq, l.n_ge),
+                roll_est_rmsd_rad: rms(l.roll_sq, l.n_ge),
+                pitch_est_rmsd_rad: rms(l.pitch_sq, l.n_ge),
+                cruise_track_rmse_m: rms(l.cruise_sq, l.n_cruise),
+                cruise_track_max_m: n(l.n_cruise).map(|_| l.cruise_max),
+                discharged_ah: l.c_end.0 - c0.0,
+                discharged_no_charge_ah: l.c_end.1 - c0.1,
+            });
+        }
+        let endurance = |net: bool| -> Option<f64> {
+            let usable = cfg.usable_ah?;
+            let last = out.iter().rev().find(|l| l.completed)?;
+            let i = (last.lap - 1) as usize;
+            let (c_end, d) = if net {
+                (self.laps[i].c_end.0, last.discharged_ah)
+            } else {
+                (self.laps[i].c_end.1, last.discharged_no_charge_ah)
+            };
+            let t_lap = last.time_s[1] - last.time_s[0];
+            if d <= 0.0 {
+                return None;
+            }
+            Some((last.time_s[1] + (usable - c_end) / d * t_lap) / 60.0)
+        };
+        let (with, without) = (endurance(true), endurance(false));
+        (out, with, without)
+    }
+
+    /// The metrics so far.
+    pub fn finish(&self) -> MultirotorMetrics {
+        let (laps, with, without) = self.finish_laps();
+        let positive = laps
+            .iter()
+            .rev()
+            .find(|l| l.completed)
+            .filter(|_| {
+                self.laps_cfg
+                    .as_ref()
+                    .is_some_and(|c| c.usable_ah.is_some())
+            })
+            .map(|l| l.discharged_ah <= 0.0);
+        MultirotorMetrics {
+            position_track_rmse_m: self.pos.rms(),
+            position_track_max_m: self.pos.max_abs(),
+            z_track_rmse_m: self.z.rms(),
+            steady_samples: self.pos.n(),
+            ge_samples: self.est_z.n(),
+            z_est_mean_err_m: self.est_z.mean(),
+            z_est_rmsd_m: self.est_z.rms(),
+            roll_est_rmsd_rad: self.est_roll.rms(),
+            pitch_est_rmsd_rad: self.est_pitch.rms(),
+            nonfinite_seen: self.nonfinite,
+            energy_drawn_j: self.drawn_j,
+            soc_final: self.soc,
+            link: self.link.metrics(),
+            laps,
+            endurance_with_charging_min: with,
+            endurance_without_charging_min: without,
+            energy_positive_laps: positive,
+        }
+    }
+}
+
+pub(crate) fn link_summary(l: &LinkMetrics) -> String {
+    let mut s = String::new();
+    if let (Some(kmin), Some(kmax)) = (l.k_min, l.k_max) {
+        s.push_str(&format!(
+            "  coupling k       {:>14}   ({kmin:.4} – {kmax:.4})\n",
+            format!("{:.4} mean", l.k_mean.unwrap_or(f64::NAN))
+        ));
+        s.push_str(&format!(
+            "  efficiency       {:>14}\n",
+            format!(
+                "{:.2} – {:.2} %",
+                100.0 * l.eta_min.unwrap_or(f64::NAN),
+                100.0 * l.eta_max.unwrap_or(f64::NAN)
+            )
+        ));
+    }
+    s.push_str(&format!(
+        "  energy received  {:>12.1} J\n",
+        l.energy_received_total_j
+    ));
+    s
+}
+
+impl MultirotorMetrics {
+    /// The summary lines printed after a run.
+    pub fn summary(&self) -> String {
+        let f = |v: Option<f64>, scale: f64, unit: &str| {
+            v.map_or("—".to_string(), |x| format!("{:.3} {unit}", x * scale))
+        };
+        let mut s = String::new();
+        s.push_str(&format!(
+            "  position RMSE    {:>14}   (max {})\n",
+            f(self.position_track_rmse_m, 1e3, "mm"),
+            f(self.position_track_max_m, 1e3, "mm")
+        ));
+        s.push_str(&format!(
+            "  z track RMSE     {:>14}\n",
+            f(self.z_track_rmse_m, 1e3, "mm")
+        ));
+        if self.ge_samples > 0 {
+            s.push_str(&format!(
+                "  est. in GE       {:>14}   (roll {}, pitch {} rms; {} samples)\n",
+                f(self.z_est_rmsd_m, 1e3, "mm rms"),
+                f(self.roll_est_rmsd_rad, 1e3, "mrad"),
+                f(self.pitch_est_rmsd_rad, 1e3, "mrad"),
+                self.ge_samples
+            ));
+        }
+        s.push_str(&format!(
+            "  energy drawn     {:>12.1} J\n",
+            self.energy_drawn_j
+        ));
+        if let Some(l) = &self.link {
+            s.push_str(&link_summary(l));
+        }
+        if let Some(soc) = self.soc_final {
+            s.push_str(&format!("  soc final        {:>14.4}\n", soc));
+        }
+        if self.endurance_with_charging_min.is_some()
+            || self.endurance_without_charging_min.is_some()
+        {
+            s.push_str(&format!(
+                "  endurance        {:>14}   (without charging {})\n",
+                f(self.endurance_with_charging_min, 1.0, "min"),
+                f(self.endurance_without_charging_min, 1.0, "min")
+            ));
+        }
+        s
+    }
+}

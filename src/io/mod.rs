@@ -1,0 +1,10 @@
+//! Inputs and outputs of runs: the runner, the observers (per-vehicle CSV from column tables,
+//! metrics, the Rerun recording) and parameter sweeps on rayon.
+
+pub mod columns;
+pub mod csv;
+pub mod metrics;
+#[cfg(feature = "rerun")]
+pub mod record;
+pub mod run;
+pub mod sweep;

@@ -1,0 +1,246 @@
+//! The runner: drives a [`Simulation`] to the world's duration and feeds the observers — each
+//! vehicle's metrics accumulator every step, its CSV and the recording at their decimations, a
+//! progress bar on a terminal. A diverging run stops with its error, and everything written up
+//! to then is flushed and kept (`metrics.json` records the error).
+//!
+//! Outputs: `DIR/metrics.json` (the world's), and per vehicle `DIR/<name>/timeseries.csv` and
+//! `DIR/<name>/metrics.json`.
+
+use super::csv::CsvWriter;
+use super::metrics::bench::BenchAccumulator;
+use super::metrics::multirotor::{LapConfig, MultirotorAccumulator};
+use super::metrics::{FleetTotals, VehicleMetrics, WorldMetrics};
+use crate::config::world::World;
+use crate::error::{Error, Result};
+use crate::sim::{SampleRef, Simulation, Vehicle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Where a run writes, and how it runs.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Folder for the outputs (none: nothing written).
+    pub out_dir: Option<PathBuf>,
+    /// The `.rrd` recording to write.
+    pub record: Option<PathBuf>,
+    /// Show a progress bar (only drawn on a terminal).
+    pub progress: bool,
+    /// Threads for the per-vehicle stages (1: the caller's; 0: every core).
+    pub threads: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            out_dir: None,
+            record: None,
+            progress: false,
+            threads: 1,
+        }
+    }
+}
+
+/// The outcome of a run that went to its end, or stopped with an error after writing its
+/// outputs.
+#[derive(Debug)]
+pub struct RunOutcome {
+    /// The world's metrics (also written to `metrics.json`).
+    pub metrics: WorldMetrics,
+    /// Each vehicle's metrics, in the world's order.
+    pub vehicles: Vec<(String, VehicleMetrics)>,
+    /// The error that stopped the run early, if any.
+    pub error: Option<Error>,
+}
+
+impl RunOutcome {
+    /// The metrics of the vehicle named `name`.
+    pub fn vehicle(&self, name: &str) -> Option<&VehicleMetrics> {
+        self.vehicles
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, m)| m)
+    }
+}
+
+/// A vehicle's accumulator.
+enum Accumulator {
+    Bench(BenchAccumulator),
+    Multirotor(MultirotorAccumulator, bool),
+}
+
+impl Accumulator {
+    fn new(world: &World, v: &Vehicle) -> Self {
+        let m = &world.spec.metrics;
+        match v {
+            Vehicle::Bench(b) => Accumulator::Bench(BenchAccumulator::new(
+                &m.steady_windows_s,
+                b.sample().rotors.len(),
+            )),
+            Vehicle::Multirotor(q) => {
+                let laps = q.trajectory().map(|t| LapConfig {
+                    lap_times_s: t.lap_times_s.clone(),
+                    usable_ah: q
+                        .batteries()
+                        .map(|(b, _)| b.discharge_fraction * b.capacity_ah),
+                    target_gap_m: m.target_gap_m,
+                    cruise_min_height_m: m.cruise_min_height_m,
+                });
+                Accumulator::Multirotor(
+                    MultirotorAccumulator::new(&m.steady_windows_s, laps),
+                    q.batteries().is_some(),
+                )
+            }
+        }
+    }
+
+    fn add(&mut self, v: &Vehicle) {
+        match (self, v.sample()) {
+            (Accumulator::Bench(a), SampleRef::Bench(s)) => a.add(s),
+            (Accumulator::Multirotor(a, bat), SampleRef::Multirotor(s)) => a.add(s, *bat),
+            _ => {}
+        }
+    }
+
+    fn finish(&self) -> VehicleMetrics {
+        match self {
+            Accumulator::Bench(a) => VehicleMetrics::Bench(a.finish()),
+            Accumulator::Multirotor(a, _) => VehicleMetrics::Multirotor(a.finish()),
+        }
+    }
+}
+
+/// Runs `world` and writes the outputs.
+pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
+    let mut sim = Simulation::new(world)?;
+    sim.set_threads(opts.threads)?;
+    run_simulation(world, &mut sim, opts)
+}
+
+/// Runs an already built simulation of `world` from its current time to the world's duration.
+pub fn run_simulation(
+    world: &World,
+    sim: &mut Simulation,
+    opts: &RunOptions,
+) -> Result<RunOutcome> {
+    let mut csvs: Vec<CsvWriter> = Vec::new();
+    if let Some(dir) = &opts.out_dir {
+        for v in sim.vehicles() {
+            let vdir = dir.join(v.name());
+            std::fs::create_dir_all(&vdir).map_err(|e| Error::io(&vdir, e))?;
+            csvs.push(CsvWriter::create(&vdir.join("timeseries.csv"), v)?);
+        }
+    }
+    #[cfg(feature = "rerun")]
+    let mut recorder = match &opts.record {
+        Some(p) => Some(super::record::Recorder::create(p, sim)?),
+        None => None,
+    };
+    #[cfg(not(feature = "rerun"))]
+    if let Some(p) = &opts.record {
+        return Err(Error::Recording {
+            path: p.clone(),
+            message: "this build has no recording support (cargo feature `rerun` is off)".into(),
+        });
+    }
+    let mut accs: Vec<Accumulator> = sim
+        .vehicles()
+        .iter()
+        .map(|v| Accumulator::new(world, v))
+        .collect();
+    let spec = &world.spec;
+    let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
+    let bar = progress_bar(opts.progress, total_steps);
+    let dec = u64::from(spec.output.decimation);
+    #[cfg(feature = "rerun")]
+    let rec_dec = u64::from(spec.output.record_decimation);
+    let started = Instant::now();
+    let first = sim.steps();
+    let mut error = None;
+    loop {
+        let k = sim.steps();
+        for (a, v) in accs.iter_mut().zip(sim.vehicles()) {
+            a.add(v);
+        }
+        if k.is_multiple_of(dec) {
+            for (c, v) in csvs.iter_mut().zip(sim.vehicles()) {
+                c.row(v)?;
+            }
+        }
+        #[cfg(feature = "rerun")]
+        if let Some(r) = recorder.as_mut().filter(|_| k.is_multiple_of(rec_dec)) {
+            r.log(sim)?;
+        }
+        if k >= total_steps {
+            break;
+        }
+        if let Err(e) = sim.step() {
+            error = Some(e);
+            break;
+        }
+        if k.is_multiple_of(1000) {
+            bar.set_position(k);
+        }
+    }
+    bar.finish_and_clear();
+    let wall = started.elapsed().as_secs_f64();
+    for c in &mut csvs {
+        c.flush()?;
+    }
+    #[cfg(feature = "rerun")]
+    if let Some(r) = recorder {
+        r.finish()?;
+    }
+    let vehicles: Vec<(String, VehicleMetrics)> = sim
+        .vehicles()
+        .iter()
+        .zip(&accs)
+        .map(|(v, a)| (v.name().to_string(), a.finish()))
+        .collect();
+    let steps = sim.steps() - first;
+    let sps = if wall > 0.0 { steps as f64 / wall } else { 0.0 };
+    let mut fleet = FleetTotals::default();
+    for (_, m) in &vehicles {
+        if let VehicleMetrics::Multirotor(q) = m {
+            fleet.energy_drawn_j += q.energy_drawn_j;
+        }
+        fleet.energy_received_j += m.energy_received_total_j().unwrap_or(0.0);
+        fleet.vehicles_finite += usize::from(!m.nonfinite_seen());
+    }
+    let metrics = WorldMetrics {
+        completed: error.is_none(),
+        error: error.as_ref().map(|e| e.to_string()),
+        steps: sim.steps(),
+        dt_s: sim.dt_s(),
+        sim_time_s: sim.time_s(),
+        wall_time_s: wall,
+        steps_per_second: sps,
+        vehicle_steps_per_second: sps * vehicles.len() as f64,
+        vehicles: vehicles.iter().map(|(n, _)| n.clone()).collect(),
+        collisions: sim.contacts(),
+        nonfinite_seen: vehicles.iter().any(|(_, m)| m.nonfinite_seen()),
+        fleet,
+    };
+    if let Some(dir) = &opts.out_dir {
+        metrics.write(&dir.join("metrics.json"))?;
+        for (name, m) in &vehicles {
+            m.write(&dir.join(name).join("metrics.json"))?;
+        }
+    }
+    Ok(RunOutcome {
+        metrics,
+        vehicles,
+        error,
+    })
+}
+
+fn progress_bar(on: bool, total: u64) -> indicatif::ProgressBar {
+    if !on {
+        return indicatif::ProgressBar::hidden();
+    }
+    let b = indicatif::ProgressBar::new(total);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps {per_sec} eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    b
+}

@@ -1,0 +1,6 @@
+//! Power on board: the battery (paper 001's discharge law, in differential form), paper 001's
+//! hover-power chain and best-endurance sizing, and the vehicle files those read.
+
+pub mod battery;
+pub mod sizing;
+pub mod vehicle_file;

@@ -1,0 +1,421 @@
+//! Paper 000's 2-DOF bench as a vehicle: a carriage on a vertical prismatic joint and a beam on
+//! a pitch joint, two rotors; the altitude PID with disturbance observer and the pitch PD of
+//! Fig. 6 on the truth, the current-based estimate (eq. 16) or its model-based observer.
+//!
+//! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
+
+use super::rotors::{RotorSample, Rotors, v3};
+use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
+use crate::config::model::{Model, VehicleKind};
+use crate::config::world::{VehicleEntry, World, bench_start};
+use crate::control::bench::{BenchController, BenchFeedback, BenchReference};
+use crate::error::Result;
+use crate::estimate::current::{BenchObserver, CurrentEstimator};
+use crate::wpt::link::LinkSample;
+use rapier3d::prelude::*;
+
+use super::insert::{BodyInfo, Inserted};
+
+/// The bench's state at one time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct BenchSample {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// Height of the rotor-hub midpoint above the surface below it, m.
+    pub z_m: f64,
+    /// Vertical velocity of the beam pivot, m/s.
+    pub vz_m_s: f64,
+    /// Altitude reference, m.
+    pub z_ref_m: f64,
+    /// Beam pitch about world +y, rad.
+    pub pitch_rad: f64,
+    /// Pitch rate, rad/s.
+    pub pitch_rate_rad_s: f64,
+    /// Pitch reference, rad.
+    pub pitch_ref_rad: f64,
+    /// Estimated altitude (eq. 16), m; equal to `z_m` when the estimator is off.
+    pub z_est_m: f64,
+    /// Estimated pitch (eq. 16), rad; equal to `pitch_rad` when the estimator is off.
+    pub pitch_est_rad: f64,
+    /// Whether the estimator ran.
+    pub estimator_on: bool,
+    /// The model-based observer's altitude (with `feedback = "estimate"`), m.
+    pub z_obs_m: f64,
+    /// The model-based observer's pitch, rad.
+    pub pitch_obs_rad: f64,
+    /// Per rotor, numbered from 1 in the model's order.
+    pub rotors: Vec<RotorSample>,
+    /// The inductive link (held between coupling evaluations), with a receiver.
+    pub link: Option<LinkSample>,
+}
+
+/// A setpoint for the bench, replacing its reference schedule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BenchSetpoint {
+    /// Altitude, m.
+    pub z_m: f64,
+    /// Pitch, rad.
+    pub pitch_rad: f64,
+}
+
+/// Filtered derivatives of the estimate, for closing the loops on it.
+#[derive(Debug, Clone, Copy, Default)]
+struct EstimateRates {
+    z_last: f64,
+    pitch_last: f64,
+    vz: f64,
+    pitch_rate: f64,
+    started: bool,
+}
+
+/// Cutoff of the differentiators applied to the estimate, rad/s.
+const EST_DIFF_CUTOFF_RAD_S: f64 = 150.0;
+
+/// The bench vehicle.
+pub struct Bench {
+    name: String,
+    pub(crate) bodies: Vec<BodyInfo>,
+    beam: RigidBodyHandle,
+    pub(crate) rotors: Rotors,
+    controller: BenchController,
+    arm_m: f64,
+    control_every: u64,
+    z_segments: Vec<Segment>,
+    pitch_segments: Vec<Segment>,
+    z0: f64,
+    pitch0: f64,
+    setpoint: Option<BenchSetpoint>,
+    estimator: Option<CurrentEstimator>,
+    observer: Option<BenchObserver>,
+    feedback: Feedback,
+    estimate_feedback_from_s: f64,
+    est_rates: EstimateRates,
+    scratch: [Vec<f64>; 3],
+    pub(crate) mount: Option<Mount>,
+    pub(crate) mode: Mode,
+    pub(crate) sample: BenchSample,
+}
+
+impl Bench {
+    /// Builds the bench of `entry` from its inserted bodies.
+    pub(crate) fn build(
+        world: &World,
+        entry: &VehicleEntry,
+        physics: &mut PhysicsWorld,
+        inserted: Inserted,
+        mount: Option<Mount>,
+    ) -> Result<Self> {
+        let model: &Model = &entry.model;
+        let spec = &entry.spec;
+        let VehicleKind::Bench {
+            beam_link,
+            lift_joint,
+            pitch_joint,
+            nominal_mass_kg,
+            nominal_pitch_inertia_kg_m2,
+        } = &model.kind
+        else {
+            unreachable!("Bench::build is called for bench models")
+        };
+        let (z0, pitch0) = bench_start(&spec.start);
+        inserted.set_coordinates(
+            physics,
+            &[(lift_joint.as_str(), z0), (pitch_joint.as_str(), pitch0)],
+        );
+        let beam = inserted.body_of(model, beam_link)?;
+        let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
+            inserted.body_of(model, l)
+        })?;
+        // Half the rotor spacing, from the URDF (the distance of the rotor hubs from the pivot).
+        let beam_pose = *physics.bodies[beam].position();
+        let arm_m = rotors
+            .rotors
+            .iter()
+            .map(|r| {
+                let hub = physics.bodies[r.body]
+                    .position()
+                    .transform_point(r.hub_local);
+                (beam_pose.inverse_transform_point(hub)).x.abs() as f64
+            })
+            .sum::<f64>()
+            / rotors.len() as f64;
+        let g = world.spec.gravity_m_s2;
+        let controller = BenchController::new(
+            &spec.control.bench(),
+            *nominal_mass_kg,
+            *nominal_pitch_inertia_kg_m2,
+            arm_m,
+            g,
+        );
+        let estimator = super::estimator(world, entry, &rotors, arm_m)?;
+        let observer =
+            (estimator.is_some() && spec.control.feedback == Feedback::Estimate).then(|| {
+                BenchObserver::new(
+                    z0,
+                    pitch0,
+                    spec.estimator.observer_bandwidth_rad_s,
+                    *nominal_mass_kg,
+                    *nominal_pitch_inertia_kg_m2,
+                    arm_m,
+                    g,
+                )
+            });
+        let n = rotors.len();
+        Ok(Self {
+            name: entry.name.clone(),
+            bodies: inserted.bodies,
+            beam,
+            rotors,
+            controller,
+            arm_m,
+            control_every: super::control_every(spec, world.spec.dt_s),
+            z_segments: spec.reference.z.clone(),
+            pitch_segments: spec.reference.pitch.clone(),
+            z0,
+            pitch0,
+            setpoint: None,
+            estimator,
+            observer,
+            feedback: spec.control.feedback,
+            estimate_feedback_from_s: spec.control.estimate_feedback_from_s,
+            est_rates: EstimateRates::default(),
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            mount,
+            mode: Mode::BuiltIn,
+            sample: BenchSample {
+                rotors: vec![RotorSample::default(); n],
+                ..Default::default()
+            },
+        })
+    }
+
+    /// The vehicle's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The latest sample.
+    pub fn sample(&self) -> &BenchSample {
+        &self.sample
+    }
+
+    /// Half the rotor spacing measured on the model, m.
+    pub fn arm_m(&self) -> f64 {
+        self.arm_m
+    }
+
+    /// Whether the current-based estimator runs.
+    pub fn estimator_enabled(&self) -> bool {
+        self.estimator.is_some()
+    }
+
+    /// The beam's body.
+    pub fn beam(&self) -> RigidBodyHandle {
+        self.beam
+    }
+
+    /// Holds `sp` instead of the reference schedule from now on.
+    pub fn set_setpoint(&mut self, sp: BenchSetpoint) {
+        self.setpoint = Some(sp);
+    }
+
+    /// Spins the motors up to hover in free air and takes the first sample.
+    pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) {
+        let share = weight_n / self.rotors.len() as f64;
+        self.rotors.spin_up(share, &mut self.sample.rotors);
+        self.sense(ctx);
+        self.couple(ctx);
+    }
+
+    fn references(&self, t: f64) -> (f64, f64, f64, f64) {
+        match self.setpoint {
+            Some(sp) => (sp.z_m, 0.0, sp.pitch_rad, 0.0),
+            None => (
+                schedule_value(&self.z_segments, self.z0, t),
+                schedule_accel(&self.z_segments, self.z0, t),
+                schedule_value(&self.pitch_segments, self.pitch0, t),
+                schedule_accel(&self.pitch_segments, self.pitch0, t),
+            ),
+        }
+    }
+
+    /// Sense: the beam's pose and rates, the rotors, the hub midpoint's height.
+    pub(crate) fn sense(&mut self, ctx: &StepCtx) {
+        let beam = &ctx.bodies[self.beam];
+        let pitch = pitch_of(beam.rotation());
+        let pitch_rate = beam.angvel().y as f64;
+        let vz = beam.linvel().z as f64;
+        self.rotors
+            .sense(ctx.bodies, ctx.scene, &mut self.sample.rotors);
+        let mut mid = [0.0; 3];
+        for r in &self.sample.rotors {
+            for k in 0..3 {
+                mid[k] += r.hub_world_m[k];
+            }
+        }
+        let n = self.sample.rotors.len() as f64;
+        let mid = Vector::new(
+            (mid[0] / n) as Real,
+            (mid[1] / n) as Real,
+            (mid[2] / n) as Real,
+        );
+        let z = ctx
+            .scene
+            .cast_ray_m(mid, -Vector::Z, self.rotors.cutoff_m)
+            .unwrap_or(mid.z as f64);
+        let (z_ref, _, pitch_ref, _) = self.references(ctx.t_s);
+        let s = &mut self.sample;
+        s.t_s = ctx.t_s;
+        s.z_m = z;
+        s.vz_m_s = vz;
+        s.pitch_rad = pitch;
+        s.pitch_rate_rad_s = pitch_rate;
+        s.z_ref_m = z_ref;
+        s.pitch_ref_rad = pitch_ref;
+        if self.estimator.is_none() {
+            s.z_est_m = z;
+            s.pitch_est_rad = pitch;
+            s.z_obs_m = z;
+            s.pitch_obs_rad = pitch;
+        }
+    }
+
+    /// Estimate and control at the control rate, then the motors over one step.
+    pub(crate) fn pre_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        let prescribed = matches!(self.mode, Mode::Prescribed(_));
+        if !prescribed && ctx.step.is_multiple_of(self.control_every) {
+            let ctl_dt = ctx.dt_s * self.control_every as f64;
+            self.estimate(ctl_dt);
+            if self.mode == Mode::BuiltIn {
+                self.control(ctl_dt);
+            }
+        }
+        let p = match &self.mode {
+            Mode::Prescribed(f) => Some(f.as_slice()),
+            _ => None,
+        };
+        self.rotors
+            .actuate(&mut self.sample.rotors, p, ctx.t_s, ctx.dt_s, &self.name)
+    }
+
+    /// Thrusts and torques onto the bodies.
+    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
+        super::reset_forces(bodies, &self.bodies);
+        let prescribed = matches!(self.mode, Mode::Prescribed(_));
+        self.rotors.apply(bodies, &self.sample.rotors, prescribed);
+    }
+
+    /// After the physics step: the divergence check, sense, and the link at its rate.
+    pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        check_bodies(ctx.bodies, &self.bodies, &self.name, ctx.t_s)?;
+        self.sense(ctx);
+        if ctx.step.is_multiple_of(ctx.couple_every) {
+            self.couple(ctx);
+        }
+        Ok(())
+    }
+
+    fn couple(&mut self, ctx: &StepCtx) {
+        if let Some(m) = self.mount.as_mut() {
+            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads));
+        }
+    }
+
+    fn control(&mut self, ctl_dt: f64) {
+        let s = &self.sample;
+        let on_estimate =
+            self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
+        let fb = match (on_estimate, &self.observer) {
+            (false, _) => BenchFeedback {
+                z_m: s.z_m,
+                vz_m_s: s.vz_m_s,
+                pitch_rad: s.pitch_rad,
+                pitch_rate_rad_s: s.pitch_rate_rad_s,
+            },
+            (true, Some(o)) => BenchFeedback {
+                z_m: o.z_m,
+                vz_m_s: o.vz_m_s,
+                pitch_rad: o.pitch_rad,
+                pitch_rate_rad_s: o.pitch_rate_rad_s,
+            },
+            (true, None) => BenchFeedback {
+                z_m: s.z_est_m,
+                vz_m_s: self.est_rates.vz,
+                pitch_rad: s.pitch_est_rad,
+                pitch_rate_rad_s: self.est_rates.pitch_rate,
+            },
+        };
+        let (z, z_acc, pitch, pitch_acc) = self.references(s.t_s);
+        let reference = BenchReference {
+            z_m: z,
+            z_acc_m_s2: z_acc,
+            pitch_rad: pitch,
+            pitch_acc_rad_s2: pitch_acc,
+        };
+        let cmd = self.controller.update(&fb, &reference, ctl_dt);
+        for (i, r) in self.rotors.rotors.iter().enumerate() {
+            let f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
+            let rs = &mut self.sample.rotors[i];
+            rs.thrust_ref_n = f;
+            rs.thrust_req_n = cmd.rotor_thrust_required_n.get(i).copied().unwrap_or(f);
+            rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
+        }
+    }
+
+    /// Runs the estimator on the measured currents and the last commands, and the
+    /// differentiators of its output.
+    fn estimate(&mut self, ctl_dt: f64) {
+        let Some(est) = self.estimator.as_mut() else {
+            return;
+        };
+        let [meas, req, wref] = &mut self.scratch;
+        for (i, r) in self.sample.rotors.iter().enumerate() {
+            meas[i] = r.current_meas_a;
+            req[i] = r.thrust_req_n;
+            wref[i] = r.omega_ref_rad_s;
+        }
+        est.update(meas, req, wref, ctl_dt);
+        let (z, pitch) = est.altitude_pitch();
+        if let Some(o) = self.observer.as_mut() {
+            est.predicted_speeds(wref);
+            o.update(wref, est.nominal(), z, pitch, ctl_dt);
+            self.sample.z_obs_m = o.z_m;
+            self.sample.pitch_obs_rad = o.pitch_rad;
+        }
+        for (rs, e) in self.sample.rotors.iter_mut().zip(&est.rotors) {
+            rs.height_est_m = e.height_m;
+            rs.est_saturated = e.saturated;
+            rs.current_ratio = e.current_ratio;
+        }
+        let s = &mut self.sample;
+        s.z_est_m = z;
+        s.pitch_est_rad = pitch;
+        if self.observer.is_none() {
+            s.z_obs_m = z;
+            s.pitch_obs_rad = pitch;
+        }
+        s.estimator_on = true;
+        let d = &mut self.est_rates;
+        if !d.started {
+            d.z_last = z;
+            d.pitch_last = pitch;
+            d.started = true;
+        }
+        let a = 1.0 - (-EST_DIFF_CUTOFF_RAD_S * ctl_dt).exp();
+        d.vz += a * ((z - d.z_last) / ctl_dt - d.vz);
+        d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
+        d.z_last = z;
+        d.pitch_last = pitch;
+    }
+
+    /// Pose of the beam: translation (m) and quaternion `[x, y, z, w]`.
+    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
+        let p = bodies[self.beam].position();
+        let q = p.rotation;
+        (
+            v3(p.translation),
+            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
+        )
+    }
+}

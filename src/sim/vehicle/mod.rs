@@ -1,0 +1,388 @@
+//! The vehicle types of a simulation, dispatched through one enum (nothing boxed, nothing
+//! allocated per step): [`Bench`] (paper 000's 2-DOF bench) and [`Multirotor`] (a free flyer
+//! with any number of rotors). Each owns its stages — sense, estimate, control, actuate,
+//! energy — and its sample; this module holds what they share: the step context, the control
+//! modes, the receiver mount, the divergence check.
+
+pub mod bench;
+pub(crate) mod insert;
+pub mod multirotor;
+pub mod rotors;
+
+pub use bench::{Bench, BenchSample, BenchSetpoint};
+pub use insert::{BodyInfo, Visual};
+pub use multirotor::{Multirotor, MultirotorSample, MultirotorSetpoint};
+pub use rotors::RotorSample;
+
+use super::scene::Scene;
+use crate::aero::GroundEffect;
+use crate::config::entry::VehicleSpec;
+use crate::config::model::VehicleKind;
+use crate::config::world::{VehicleEntry, World};
+use crate::error::{Error, Result};
+use crate::estimate::current::{CurrentEstimator, RotorNominal};
+use crate::wpt::link::{LinkSample, Pad, Pads, Receiver};
+use rapier3d::prelude::*;
+use rotors::Rotors;
+
+/// What a vehicle's stages read of the world during a step.
+pub(crate) struct StepCtx<'a> {
+    pub(crate) bodies: &'a RigidBodySet,
+    pub(crate) scene: &'a Scene,
+    pub(crate) pads: &'a [Pad],
+    /// Time of the state the stage sees, s.
+    pub(crate) t_s: f64,
+    pub(crate) dt_s: f64,
+    /// Steps taken so far.
+    pub(crate) step: u64,
+    /// Steps between coupling evaluations.
+    pub(crate) couple_every: u64,
+}
+
+/// Who commands the rotors.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Mode {
+    /// The vehicle's own controller.
+    BuiltIn,
+    /// The caller sets each rotor's speed reference; the controller is off.
+    External,
+    /// Thrusts applied directly, motors and reaction torques bypassed (open-loop checks).
+    Prescribed(Vec<f64>),
+}
+
+/// A receiver on a vehicle's body.
+pub(crate) struct Mount {
+    pub(crate) receiver: Receiver,
+    pub(crate) body: RigidBodyHandle,
+}
+
+impl Mount {
+    fn couple(&mut self, bodies: &RigidBodySet, pads: &[Pad]) -> LinkSample {
+        let world_from_receiver =
+            iso64(bodies[self.body].position()) * self.receiver.body_from_receiver;
+        self.receiver.evaluate(pads, &world_from_receiver)
+    }
+}
+
+fn iso64(p: &Pose) -> rapier3d::na::Isometry3<f64> {
+    use rapier3d::na::{Quaternion, Translation3, UnitQuaternion};
+    let q = p.rotation;
+    rapier3d::na::Isometry3::from_parts(
+        Translation3::new(
+            p.translation.x as f64,
+            p.translation.y as f64,
+            p.translation.z as f64,
+        ),
+        UnitQuaternion::from_quaternion(Quaternion::new(
+            q.w as f64, q.x as f64, q.y as f64, q.z as f64,
+        )),
+    )
+}
+
+/// Pitch of a rotation (Z-Y-X): `atan2(−R31, hypot(R11, R21))`, right at any heading.
+pub(crate) fn pitch_of(rot: &Rotation) -> f64 {
+    let x = *rot * Vector::X;
+    (-(x.z as f64)).atan2((x.x as f64).hypot(x.y as f64))
+}
+
+pub(crate) fn reset_forces(bodies: &mut RigidBodySet, own: &[BodyInfo]) {
+    for b in own {
+        if let Some(body) = bodies.get_mut(b.handle) {
+            body.reset_forces(false);
+            body.reset_torques(false);
+        }
+    }
+}
+
+/// Stops a run whose bodies left the physical range: non-finite, beyond 10 km, faster than
+/// 1 km/s.
+pub(crate) fn check_bodies(
+    bodies: &RigidBodySet,
+    own: &[BodyInfo],
+    vehicle: &str,
+    t_s: f64,
+) -> Result<()> {
+    for b in own {
+        let body = &bodies[b.handle];
+        let p = body.translation();
+        let v = body.linvel();
+        let bad = |q: &'static str, x: Real| Error::Diverged {
+            t_s,
+            body: format!("vehicle `{vehicle}` body `{}`", b.name),
+            quantity: q,
+            value: x as f64,
+        };
+        for x in [p.x, p.y, p.z] {
+            if !x.is_finite() || x.abs() > 1.0e4 {
+                return Err(bad("position_m", x));
+            }
+        }
+        for x in [v.x, v.y, v.z] {
+            if !x.is_finite() || x.abs() > 1.0e3 {
+                return Err(bad("velocity_m_s", x));
+            }
+        }
+        let q = body.rotation();
+        if !(q.x.is_finite() && q.y.is_finite() && q.z.is_finite() && q.w.is_finite()) {
+            return Err(bad("rotation", q.w));
+        }
+    }
+    Ok(())
+}
+
+pub(crate) fn control_every(spec: &VehicleSpec, dt_s: f64) -> u64 {
+    spec.control
+        .rate_hz
+        .map_or(1, |hz| ((1.0 / (hz * dt_s)).round() as u64).max(1))
+}
+
+/// The current-based estimator of a vehicle, on nominal constants (the model's, scaled as the
+/// entry's `[estimator]` says), when enabled.
+pub(crate) fn estimator(
+    world: &World,
+    entry: &VehicleEntry,
+    rotors: &Rotors,
+    arm_m: f64,
+) -> Result<Option<CurrentEstimator>> {
+    let est = entry.spec.estimator;
+    if !est.enabled {
+        return Ok(None);
+    }
+    let mut nominal = Vec::with_capacity(rotors.len());
+    for (spec_r, r) in entry.model.rotors.iter().zip(&rotors.rotors) {
+        // The estimator's model is He's: take Ca, Cb from the rotor's world model, else from
+        // the model file.
+        let (ca, cb) = match (r.ground_effect, spec_r.ground_effect) {
+            (GroundEffect::He { ca, cb }, _) | (_, GroundEffect::He { ca, cb }) => (ca, cb),
+            _ => {
+                return Err(world.invalid_vehicle(
+                    entry.entry_index,
+                    "estimator.enabled",
+                    format!("rotor `{}` has no He model (Ca, Cb) to invert", r.name),
+                ));
+            }
+        };
+        nominal.push(RotorNominal {
+            radius_m: spec_r.propeller.radius_m,
+            c_f: spec_r.propeller.c_f * est.c_f_scale,
+            c_q: spec_r.propeller.c_q * est.c_q_scale,
+            k_tau_nm_a: spec_r.motor.k_tau_nm_a * est.k_tau_scale,
+            viscous_nm_s_rad: spec_r.motor.viscous_nm_s_rad,
+            inertia_kg_m2: spec_r.motor.inertia_kg_m2,
+            esc_bandwidth_rad_s: spec_r.esc.speed_bandwidth_rad_s,
+            coulomb_nm: spec_r.motor.coulomb_nm,
+            ca: ca * est.ca_scale,
+            cb: cb * est.cb_scale,
+        });
+    }
+    Ok(Some(CurrentEstimator::new(est, nominal, arm_m)))
+}
+
+/// One vehicle of a simulation.
+pub enum Vehicle {
+    /// Paper 000's 2-DOF bench.
+    Bench(Bench),
+    /// A free-flying multirotor.
+    Multirotor(Multirotor),
+}
+
+/// A vehicle's latest sample, by type.
+#[derive(Debug, Clone, Copy)]
+pub enum SampleRef<'a> {
+    /// A bench's.
+    Bench(&'a BenchSample),
+    /// A multirotor's.
+    Multirotor(&'a MultirotorSample),
+}
+
+impl Vehicle {
+    /// Inserts the vehicle of `entry` as number `index` and builds it.
+    pub(crate) fn build(
+        world: &World,
+        entry: &VehicleEntry,
+        index: usize,
+        physics: &mut PhysicsWorld,
+        pads: Option<&mut Pads>,
+    ) -> Result<Self> {
+        let inserted = insert::insert(physics, &entry.model, index);
+        let mount = match (&entry.spec.receiver, pads) {
+            (Some(r), Some(pads)) => {
+                let body = inserted.body_of(&entry.model, &r.link)?;
+                let link_in_body = entry
+                    .model
+                    .frames
+                    .get(&r.link)
+                    .map(|(_, p)| *p)
+                    .unwrap_or_else(rapier3d::na::Isometry3::identity);
+                let mount_pose = rapier3d::na::Isometry3::from_parts(
+                    rapier3d::na::Translation3::new(r.offset_m[0], r.offset_m[1], r.offset_m[2]),
+                    rapier3d::na::UnitQuaternion::from_euler_angles(
+                        r.rpy_rad[0],
+                        r.rpy_rad[1],
+                        r.rpy_rad[2],
+                    ),
+                );
+                let receiver = pads.receiver(
+                    &world.base_dir().join(&r.file),
+                    link_in_body * mount_pose,
+                    r.load_ohm,
+                )?;
+                Some(Mount { receiver, body })
+            }
+            _ => None,
+        };
+        Ok(match entry.model.kind {
+            VehicleKind::Bench { .. } => {
+                Vehicle::Bench(Bench::build(world, entry, physics, inserted, mount)?)
+            }
+            VehicleKind::Multirotor { .. } => {
+                Vehicle::Multirotor(Multirotor::build(world, entry, physics, inserted, mount)?)
+            }
+        })
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &str {
+        match self {
+            Vehicle::Bench(b) => b.name(),
+            Vehicle::Multirotor(m) => m.name(),
+        }
+    }
+
+    /// Its latest sample.
+    pub fn sample(&self) -> SampleRef<'_> {
+        match self {
+            Vehicle::Bench(b) => SampleRef::Bench(b.sample()),
+            Vehicle::Multirotor(m) => SampleRef::Multirotor(m.sample()),
+        }
+    }
+
+    /// Its rotors' latest signals.
+    pub fn rotors(&self) -> &[RotorSample] {
+        match self {
+            Vehicle::Bench(b) => &b.sample().rotors,
+            Vehicle::Multirotor(m) => &m.sample().rotors,
+        }
+    }
+
+    /// Rotor link names in rotor order.
+    pub fn rotor_names(&self) -> impl Iterator<Item = &str> {
+        self.rotor_set().rotors.iter().map(|r| r.name.as_str())
+    }
+
+    /// Its link, when it has a receiver.
+    pub fn link(&self) -> Option<&LinkSample> {
+        match self {
+            Vehicle::Bench(b) => b.sample().link.as_ref(),
+            Vehicle::Multirotor(m) => m.sample().link.as_ref(),
+        }
+    }
+
+    /// Its bodies with their visuals.
+    pub fn bodies(&self) -> &[BodyInfo] {
+        match self {
+            Vehicle::Bench(b) => &b.bodies,
+            Vehicle::Multirotor(m) => &m.bodies,
+        }
+    }
+
+    /// The receiver coil and its body and pose there, when it has one.
+    pub fn receiver(
+        &self,
+    ) -> Option<(
+        &crate::wpt::coil::Coil,
+        RigidBodyHandle,
+        rapier3d::na::Isometry3<f64>,
+    )> {
+        self.mount()
+            .map(|m| (&*m.receiver.coil, m.body, m.receiver.body_from_receiver))
+    }
+
+    /// Whether the current-based estimator runs.
+    pub fn estimator_enabled(&self) -> bool {
+        match self {
+            Vehicle::Bench(b) => b.estimator_enabled(),
+            Vehicle::Multirotor(m) => m.estimator_enabled(),
+        }
+    }
+
+    /// The bench, if it is one.
+    pub fn as_bench(&self) -> Option<&Bench> {
+        match self {
+            Vehicle::Bench(b) => Some(b),
+            Vehicle::Multirotor(_) => None,
+        }
+    }
+
+    /// The multirotor, if it is one.
+    pub fn as_multirotor(&self) -> Option<&Multirotor> {
+        match self {
+            Vehicle::Multirotor(m) => Some(m),
+            Vehicle::Bench(_) => None,
+        }
+    }
+
+    pub(crate) fn mount(&self) -> Option<&Mount> {
+        match self {
+            Vehicle::Bench(b) => b.mount.as_ref(),
+            Vehicle::Multirotor(m) => m.mount.as_ref(),
+        }
+    }
+
+    pub(crate) fn rotor_set(&self) -> &Rotors {
+        match self {
+            Vehicle::Bench(b) => &b.rotors,
+            Vehicle::Multirotor(m) => &m.rotors,
+        }
+    }
+
+    pub(crate) fn mode_mut(&mut self) -> &mut Mode {
+        match self {
+            Vehicle::Bench(b) => &mut b.mode,
+            Vehicle::Multirotor(m) => &mut m.mode,
+        }
+    }
+
+    pub(crate) fn rotor_samples_mut(&mut self) -> (&Rotors, &mut [RotorSample]) {
+        match self {
+            Vehicle::Bench(b) => (&b.rotors, &mut b.sample.rotors),
+            Vehicle::Multirotor(m) => (&m.rotors, &mut m.sample.rotors),
+        }
+    }
+
+    /// Pose of the vehicle's reference body: translation (m) and quaternion `[x, y, z, w]`.
+    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
+        match self {
+            Vehicle::Bench(b) => b.pose(bodies),
+            Vehicle::Multirotor(m) => m.pose(bodies),
+        }
+    }
+
+    pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) {
+        match self {
+            Vehicle::Bench(b) => b.start(weight_n, ctx),
+            Vehicle::Multirotor(m) => m.start(weight_n, ctx),
+        }
+    }
+
+    pub(crate) fn pre_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        match self {
+            Vehicle::Bench(b) => b.pre_physics(ctx),
+            Vehicle::Multirotor(m) => m.pre_physics(ctx),
+        }
+    }
+
+    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
+        match self {
+            Vehicle::Bench(b) => b.apply(bodies),
+            Vehicle::Multirotor(m) => m.apply(bodies),
+        }
+    }
+
+    pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        match self {
+            Vehicle::Bench(b) => b.post_physics(ctx),
+            Vehicle::Multirotor(m) => m.post_physics(ctx),
+        }
+    }
+}

@@ -1,0 +1,517 @@
+//! A free-flying multirotor with any number of rotors (three or more) as a vehicle: one free
+//! body (rotors and receiver lumped into it), a waypoint trajectory or a held setpoint, the
+//! cascaded controller with its allocation, the current-based estimator with the plane fit
+//! through the rotor heights, optional feedback on that estimate in ground effect, and its
+//! energy: motors, ESCs and avionics drawing from a battery that its receiver charges (with a
+//! never-charged twin, for the endurance without charging).
+
+use super::insert::{BodyInfo, Inserted};
+use super::rotors::{RotorSample, Rotors, v3};
+use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use crate::config::entry::Feedback;
+use crate::config::model::VehicleKind;
+use crate::config::world::{VehicleEntry, World};
+use crate::control::multirotor::{MultirotorController, MultirotorState};
+use crate::control::trajectory::{Trajectory, TrajectorySample};
+use crate::error::{Error, Result};
+use crate::estimate::current::CurrentEstimator;
+use crate::estimate::plane_fit::PlaneFit;
+use crate::power::battery::{Battery, DischargeLaw};
+use crate::wpt::link::LinkSample;
+use rapier3d::prelude::*;
+
+/// A multirotor's state at one time.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct MultirotorSample {
+    /// Simulation time, s.
+    pub t_s: f64,
+    /// Body origin in the world, m.
+    pub position_m: [f64; 3],
+    /// Its velocity, m/s.
+    pub velocity_m_s: [f64; 3],
+    /// Attitude, quaternion `[x, y, z, w]` (`world_from_body`).
+    pub attitude_xyzw: [f64; 4],
+    /// Roll, pitch, yaw (Z-Y-X), rad.
+    pub rpy_rad: [f64; 3],
+    /// Angular velocity in the body frame, rad/s.
+    pub rates_rad_s: [f64; 3],
+    /// Reference position, m.
+    pub position_ref_m: [f64; 3],
+    /// Reference heading, rad.
+    pub yaw_ref_rad: f64,
+    /// Lap of the trajectory (from 0).
+    pub lap: u32,
+    /// Height of the hub centroid above the static surface below it (along gravity), m.
+    pub height_m: f64,
+    /// Whether every rotor is in ground effect: its true height is below the estimator's
+    /// ceiling (the region where the estimator is scored).
+    pub in_ge: bool,
+    /// The plane through the rotors' true heights: height of the hub centroid, m (the truth the
+    /// current-based estimate is scored against).
+    pub z_plane_m: f64,
+    /// Whether the estimator ran.
+    pub estimator_on: bool,
+    /// Height from the currents (plane fit), m.
+    pub z_est_m: f64,
+    /// Roll from the currents, rad.
+    pub roll_est_rad: f64,
+    /// Pitch from the currents, rad.
+    pub pitch_est_rad: f64,
+    /// Whether the height, roll and pitch fed back this step came from the currents.
+    pub fb_estimate: bool,
+    /// Electrical power drawn from the battery, W.
+    pub power_draw_w: f64,
+    /// Battery current (dC/dt), A; negative while charging.
+    pub battery_current_a: f64,
+    /// Discharged capacity, Ah.
+    pub discharged_ah: f64,
+    /// Discharged capacity of the same flight without charging, Ah.
+    pub discharged_no_charge_ah: f64,
+    /// State of charge.
+    pub soc: f64,
+    /// Per rotor, numbered from 1 in the model's order.
+    pub rotors: Vec<RotorSample>,
+    /// The inductive link (held between coupling evaluations), with a receiver.
+    pub link: Option<LinkSample>,
+}
+
+/// A setpoint for a multirotor, replacing its trajectory: hover there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MultirotorSetpoint {
+    /// Body origin, m.
+    pub position_m: [f64; 3],
+    /// Heading, rad.
+    pub yaw_rad: f64,
+}
+
+/// The feedback on the estimate: height above the surface, roll and pitch from the plane fit,
+/// propagated between corrections by the vertical velocity and the body rates (inertial
+/// sensors, "truth elsewhere"): `x' = rate + L·(x_meas − x)` per component. It starts from the
+/// truth when the rotors enter ground effect (the estimator unsaturated) and hands back to the
+/// truth when they leave it.
+#[derive(Debug, Clone, Copy, Default)]
+struct HeightFilter {
+    z_m: f64,
+    roll_rad: f64,
+    pitch_rad: f64,
+    active: bool,
+}
+
+/// Correction bandwidth of [`HeightFilter`], rad/s.
+const HEIGHT_FILTER_RAD_S: f64 = 1.0;
+
+/// The multirotor vehicle.
+pub struct Multirotor {
+    name: String,
+    pub(crate) bodies: Vec<BodyInfo>,
+    body: RigidBodyHandle,
+    pub(crate) rotors: Rotors,
+    controller: MultirotorController,
+    plane: PlaneFit,
+    trajectory: Option<Trajectory>,
+    setpoint: MultirotorSetpoint,
+    hold: bool,
+    battery: Option<(Battery, Battery)>,
+    esc_efficiency: f64,
+    avionics_power_w: f64,
+    filter: HeightFilter,
+    hub_centroid_z_m: f64,
+    estimator: Option<CurrentEstimator>,
+    feedback: Feedback,
+    estimate_feedback_from_s: f64,
+    control_every: u64,
+    hover_share_n: f64,
+    scratch: [Vec<f64>; 3],
+    pub(crate) mount: Option<Mount>,
+    pub(crate) mode: Mode,
+    pub(crate) sample: MultirotorSample,
+}
+
+impl Multirotor {
+    /// Builds the multirotor of `entry` from its inserted body, placed at its start.
+    pub(crate) fn build(
+        world: &World,
+        entry: &VehicleEntry,
+        physics: &mut PhysicsWorld,
+        inserted: Inserted,
+        mount: Option<Mount>,
+    ) -> Result<Self> {
+        let model = &entry.model;
+        let spec = &entry.spec;
+        let VehicleKind::Multirotor {
+            body_link,
+            nominal_mass_kg,
+            nominal_inertia_kg_m2,
+            esc_efficiency,
+            avionics_power_w,
+        } = &model.kind
+        else {
+            unreachable!("Multirotor::build is called for multirotor models")
+        };
+        let model_err = |field: &str, m: &str| Error::invalid(&model.sidecar_path, field, m);
+        let body = inserted.body_of(model, body_link)?;
+        let start = spec.start.position_m.ok_or_else(|| {
+            world.invalid_vehicle(entry.entry_index, "start.position_m", "missing")
+        })?;
+        let yaw0 = spec.start.yaw_rad.unwrap_or(0.0);
+        {
+            let b = &mut physics.bodies[body];
+            b.set_position(
+                Pose::new(
+                    Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
+                    Vector::new(0.0, 0.0, yaw0 as Real),
+                ),
+                true,
+            );
+        }
+        let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
+            inserted.body_of(model, l)
+        })?;
+        let com = physics.bodies[body].local_center_of_mass();
+        let hubs: Vec<[f64; 3]> = rotors
+            .rotors
+            .iter()
+            .map(|r| v3(r.hub_local - com))
+            .collect();
+        let spins: Vec<f64> = rotors.rotors.iter().map(|r| r.spin).collect();
+        let p0 = &rotors.rotors[0].propeller;
+        let controller = MultirotorController::new(
+            spec.control.multirotor(),
+            *nominal_mass_kg,
+            *nominal_inertia_kg_m2,
+            world.spec.gravity_m_s2,
+            &hubs,
+            &spins,
+            p0.c_q / p0.c_f,
+        )
+        .ok_or_else(|| {
+            model_err(
+                "rotor",
+                "the rotors cannot produce thrust, roll and pitch torque independently",
+            )
+        })?;
+        let n = hubs.len() as f64;
+        let centroid = hubs.iter().fold([0.0; 3], |a, h| {
+            [a[0] + h[0] / n, a[1] + h[1] / n, a[2] + h[2] / n]
+        });
+        let xy: Vec<[f64; 2]> = hubs
+            .iter()
+            .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
+            .collect();
+        let plane =
+            PlaneFit::new(&xy).ok_or_else(|| model_err("rotor", "rotor hubs are collinear"))?;
+        let battery = spec.battery.map(|b| {
+            let law = DischargeLaw::lipo(b.cells_series, b.temperature_c);
+            let v0 = b
+                .nominal_voltage_v
+                .unwrap_or(3.7 * f64::from(b.cells_series));
+            let mut pack = Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
+            pack.charge_efficiency = b.charge_efficiency;
+            pack.soc_ceiling = b.soc_ceiling;
+            (pack.clone(), pack)
+        });
+        // The arm for the estimator's two-rotor formula is unused here (the plane fit takes
+        // over); pass the mean hub distance.
+        let arm_m = xy.iter().map(|h| h[0].hypot(h[1])).sum::<f64>() / n;
+        let estimator = super::estimator(world, entry, &rotors, arm_m)?;
+        let rn = rotors.len();
+        Ok(Self {
+            name: entry.name.clone(),
+            bodies: inserted.bodies,
+            body,
+            rotors,
+            controller,
+            plane,
+            trajectory: spec.trajectory.as_ref().map(Trajectory::new),
+            setpoint: MultirotorSetpoint {
+                position_m: start,
+                yaw_rad: yaw0,
+            },
+            hold: spec.trajectory.is_none(),
+            battery,
+            esc_efficiency: *esc_efficiency,
+            avionics_power_w: *avionics_power_w,
+            filter: HeightFilter::default(),
+            hub_centroid_z_m: centroid[2] + com.z as f64,
+            estimator,
+            feedback: spec.control.feedback,
+            estimate_feedback_from_s: spec.control.estimate_feedback_from_s,
+            control_every: super::control_every(spec, world.spec.dt_s),
+            hover_share_n: nominal_mass_kg * world.spec.gravity_m_s2 / n,
+            scratch: [vec![0.0; rn], vec![0.0; rn], vec![0.0; rn]],
+            mount,
+            mode: Mode::BuiltIn,
+            sample: MultirotorSample {
+                rotors: vec![RotorSample::default(); rn],
+                ..Default::default()
+            },
+        })
+    }
+
+    /// The vehicle's name.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The latest sample.
+    pub fn sample(&self) -> &MultirotorSample {
+        &self.sample
+    }
+
+    /// The body.
+    pub fn body(&self) -> RigidBodyHandle {
+        self.body
+    }
+
+    /// The trajectory, when it flies one.
+    pub fn trajectory(&self) -> Option<&Trajectory> {
+        self.trajectory.as_ref()
+    }
+
+    /// The battery and its never-charged twin.
+    pub fn batteries(&self) -> Option<(&Battery, &Battery)> {
+        self.battery.as_ref().map(|(a, b)| (a, b))
+    }
+
+    /// Whether the current-based estimator runs.
+    pub fn estimator_enabled(&self) -> bool {
+        self.estimator.is_some()
+    }
+
+    /// Hovers at `sp` instead of following the trajectory from now on.
+    pub fn set_setpoint(&mut self, sp: MultirotorSetpoint) {
+        self.setpoint = sp;
+        self.hold = true;
+    }
+
+    /// Spins the motors up to hover in free air and takes the first sample.
+    pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) {
+        let share = weight_n / self.rotors.len() as f64;
+        self.rotors.spin_up(share, &mut self.sample.rotors);
+        self.sense(ctx);
+        self.couple(ctx);
+        self.energy(0.0);
+    }
+
+    fn reference(&self, t_s: f64) -> (TrajectorySample, f64) {
+        match (&self.trajectory, self.hold) {
+            (Some(t), false) => (t.sample(t_s), self.setpoint.yaw_rad),
+            _ => (
+                TrajectorySample {
+                    position_m: self.setpoint.position_m,
+                    ..Default::default()
+                },
+                self.setpoint.yaw_rad,
+            ),
+        }
+    }
+
+    /// Sense: pose, velocities, the rotors, the true heights and the reference.
+    pub(crate) fn sense(&mut self, ctx: &StepCtx) {
+        let body = &ctx.bodies[self.body];
+        let p = body.translation();
+        let v = body.linvel();
+        let rot = body.rotation();
+        let (xa, ya, za) = (rot * Vector::X, rot * Vector::Y, rot * Vector::Z);
+        let roll = (ya.z as f64).atan2(za.z as f64);
+        let pitch = pitch_of(rot);
+        let yaw = (xa.y as f64).atan2(xa.x as f64);
+        let rates = v3(rot.inverse() * body.angvel());
+        self.rotors
+            .sense(ctx.bodies, ctx.scene, &mut self.sample.rotors);
+        let ceiling = self
+            .estimator
+            .as_ref()
+            .map_or(self.rotors.cutoff_m, |e| e.ceiling_m());
+        let [heights, _, _] = &mut self.scratch;
+        let mut in_ge = true;
+        let mut mid = [0.0; 3];
+        for (h, rs) in heights.iter_mut().zip(&self.sample.rotors) {
+            *h = rs.height_m;
+            in_ge &= rs.surface_hit && rs.height_m < ceiling;
+            for k in 0..3 {
+                mid[k] += rs.hub_world_m[k];
+            }
+        }
+        let n = self.sample.rotors.len() as f64;
+        let mid = Vector::new(
+            (mid[0] / n) as Real,
+            (mid[1] / n) as Real,
+            (mid[2] / n) as Real,
+        );
+        let height = ctx
+            .scene
+            .cast_ray_m(mid, -Vector::Z, self.rotors.cutoff_m)
+            .unwrap_or(self.rotors.cutoff_m);
+        let (z_plane, _, _) = self.plane.fit(heights);
+        let (r, yaw_ref) = self.reference(ctx.t_s);
+        let s = &mut self.sample;
+        s.t_s = ctx.t_s;
+        s.position_m = v3(p);
+        s.velocity_m_s = v3(v);
+        s.attitude_xyzw = [rot.x as f64, rot.y as f64, rot.z as f64, rot.w as f64];
+        s.rpy_rad = [roll, pitch, yaw];
+        s.rates_rad_s = rates;
+        s.position_ref_m = r.position_m;
+        s.yaw_ref_rad = yaw_ref;
+        s.lap = r.lap;
+        s.height_m = height;
+        s.in_ge = in_ge;
+        s.z_plane_m = z_plane;
+    }
+
+    /// Estimate and control at the control rate, then the motors over one step.
+    pub(crate) fn pre_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        let prescribed = matches!(self.mode, Mode::Prescribed(_));
+        if !prescribed && ctx.step.is_multiple_of(self.control_every) {
+            let ctl_dt = ctx.dt_s * self.control_every as f64;
+            if self.mode == Mode::External {
+                // The caller's commands carry no thrust the nominal model requires: in steady
+                // hover it is the weight share.
+                for rs in &mut self.sample.rotors {
+                    rs.thrust_req_n = self.hover_share_n;
+                }
+            }
+            self.estimate(ctl_dt);
+            if self.mode == Mode::BuiltIn {
+                self.control(ctx, ctl_dt);
+            }
+        }
+        let p = match &self.mode {
+            Mode::Prescribed(f) => Some(f.as_slice()),
+            _ => None,
+        };
+        self.rotors
+            .actuate(&mut self.sample.rotors, p, ctx.t_s, ctx.dt_s, &self.name)
+    }
+
+    /// Thrusts and torques onto the body.
+    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
+        super::reset_forces(bodies, &self.bodies);
+        let prescribed = matches!(self.mode, Mode::Prescribed(_));
+        self.rotors.apply(bodies, &self.sample.rotors, prescribed);
+    }
+
+    /// After the physics step: the divergence check, sense, the link at its rate, energy.
+    pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        check_bodies(ctx.bodies, &self.bodies, &self.name, ctx.t_s)?;
+        self.sense(ctx);
+        if ctx.step.is_multiple_of(ctx.couple_every) {
+            self.couple(ctx);
+        }
+        self.energy(ctx.dt_s);
+        Ok(())
+    }
+
+    fn couple(&mut self, ctx: &StepCtx) {
+        if let Some(m) = self.mount.as_mut() {
+            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads));
+        }
+    }
+
+    fn estimate(&mut self, ctl_dt: f64) {
+        let Some(est) = self.estimator.as_mut() else {
+            return;
+        };
+        let [meas, req, wref] = &mut self.scratch;
+        for (i, r) in self.sample.rotors.iter().enumerate() {
+            meas[i] = r.current_meas_a;
+            req[i] = r.thrust_req_n;
+            wref[i] = r.omega_ref_rad_s;
+        }
+        est.update(meas, req, wref, ctl_dt);
+        for (h, e) in meas.iter_mut().zip(&est.rotors) {
+            *h = e.height_m;
+        }
+        let (z, roll, pitch) = self.plane.fit(meas);
+        for (rs, e) in self.sample.rotors.iter_mut().zip(&est.rotors) {
+            rs.height_est_m = e.height_m;
+            rs.est_saturated = e.saturated;
+            rs.current_ratio = e.current_ratio;
+        }
+        let s = &mut self.sample;
+        s.z_est_m = z;
+        s.roll_est_rad = roll;
+        s.pitch_est_rad = pitch;
+        s.estimator_on = true;
+    }
+
+    fn control(&mut self, ctx: &StepCtx, ctl_dt: f64) {
+        let s = &self.sample;
+        let on_estimate =
+            self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
+        let in_ge_est = self.estimator.as_ref().is_some_and(|e| !e.any_saturated());
+        let mut state = MultirotorState {
+            position_m: s.position_m,
+            velocity_m_s: s.velocity_m_s,
+            rpy_rad: s.rpy_rad,
+            rates_rad_s: s.rates_rad_s,
+        };
+        let mut fb_estimate = false;
+        if on_estimate && in_ge_est {
+            // The surface under the hub centroid, from the map: the estimate is a height above it.
+            let n = s.rotors.len() as f64;
+            let (cx, cy) = s.rotors.iter().fold((0.0, 0.0), |a, r| {
+                (a.0 + r.hub_world_m[0] / n, a.1 + r.hub_world_m[1] / n)
+            });
+            let elevation = ctx.scene.elevation_m(cx as Real, cy as Real);
+            let h = &mut self.filter;
+            if !h.active {
+                *h = HeightFilter {
+                    z_m: s.z_plane_m,
+                    roll_rad: s.rpy_rad[0],
+                    pitch_rad: s.rpy_rad[1],
+                    active: true,
+                };
+            }
+            let l = HEIGHT_FILTER_RAD_S;
+            h.z_m += ctl_dt * (s.velocity_m_s[2] + l * (s.z_est_m - h.z_m));
+            h.roll_rad += ctl_dt * (state.rates_rad_s[0] + l * (s.roll_est_rad - h.roll_rad));
+            h.pitch_rad += ctl_dt * (state.rates_rad_s[1] + l * (s.pitch_est_rad - h.pitch_rad));
+            let tilt = h.roll_rad.cos() * h.pitch_rad.cos();
+            state.position_m[2] = elevation + h.z_m - self.hub_centroid_z_m * tilt;
+            state.rpy_rad[0] = h.roll_rad;
+            state.rpy_rad[1] = h.pitch_rad;
+            fb_estimate = true;
+        } else {
+            self.filter.active = false;
+        }
+        let (r, yaw_ref) = self.reference(s.t_s);
+        let cmd = self.controller.update(&state, &r, yaw_ref, ctl_dt);
+        let [thrusts, _, _] = &mut self.scratch;
+        self.controller.allocate(&cmd.wrench, thrusts);
+        self.rotors
+            .command_thrusts(thrusts, &mut self.sample.rotors);
+        for rs in &mut self.sample.rotors {
+            rs.thrust_req_n = cmd.thrust_required_per_rotor_n;
+        }
+        self.sample.fb_estimate = fb_estimate;
+    }
+
+    /// The electrical power the motors, ESCs and avionics draw, the received power, and the
+    /// battery over `dt_s`.
+    fn energy(&mut self, dt_s: f64) {
+        let draw = self.rotors.electrical_power_w() / self.esc_efficiency + self.avionics_power_w;
+        let received = self.sample.link.map_or(0.0, |l| l.power.load_w);
+        let s = &mut self.sample;
+        s.power_draw_w = draw;
+        if let Some((pack, twin)) = self.battery.as_mut() {
+            pack.step(draw - received, dt_s);
+            twin.step(draw, dt_s);
+            s.battery_current_a = pack.current_a();
+            s.discharged_ah = pack.discharged_ah();
+            s.discharged_no_charge_ah = twin.discharged_ah();
+            s.soc = pack.state_of_charge();
+        }
+    }
+
+    /// Pose of the body: translation (m) and quaternion `[x, y, z, w]`.
+    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
+        let p = bodies[self.body].position();
+        let q = p.rotation;
+        (
+            v3(p.translation),
+            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
+        )
+    }
+}

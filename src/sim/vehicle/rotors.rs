@@ -1,0 +1,229 @@
+//! A vehicle's rotors: hub and thrust axis on their body, propeller, ground-effect model, motor
+//! and ESC, current sensor with one noise stream per rotor. The stages every vehicle type shares:
+//! sense (hub pose, height by a ray along the thrust axis against the static geometry, speeds,
+//! currents), actuate (motors over dt, thrust with the ground-effect factor) and apply (thrust at
+//! the hub, reaction torque about the axis).
+
+use super::super::scene::Scene;
+use crate::aero::{GroundEffect, Propeller};
+use crate::config::entry::VehicleSpec;
+use crate::config::model::Model;
+use crate::drive::motor::Motor;
+use crate::drive::sensor::{CurrentSensor, NoiseRng, noise_stream};
+use crate::error::{Error, Result};
+use rapier3d::prelude::*;
+
+/// One rotor's signals at a sample time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RotorSample {
+    /// Distance from the hub to the static surface along the thrust axis (the cut-off when
+    /// there is none), m.
+    pub height_m: f64,
+    /// Whether the ray found a surface within the cut-off.
+    pub surface_hit: bool,
+    /// Rotor speed, rad/s.
+    pub omega_rad_s: f64,
+    /// Speed reference from the controller (or the caller), rad/s.
+    pub omega_ref_rad_s: f64,
+    /// Thrust reference from the controller, N.
+    pub thrust_ref_n: f64,
+    /// Thrust acting on the body, N.
+    pub thrust_n: f64,
+    /// Ground-effect factor `C_IGE`.
+    pub ge_factor: f64,
+    /// True motor current, A.
+    pub current_a: f64,
+    /// Measured motor current, A.
+    pub current_meas_a: f64,
+    /// Thrust the controller's nominal model requires (the estimator's F in eq. 10), N.
+    pub thrust_req_n: f64,
+    /// Estimated height (NaN-free; the ceiling when saturated), m.
+    pub height_est_m: f64,
+    /// Whether the height estimate is saturated.
+    pub est_saturated: bool,
+    /// Measured current ratio `I/I∞` the estimator formed.
+    pub current_ratio: f64,
+    /// Hub position in the world, m.
+    pub hub_world_m: [f64; 3],
+    /// Thrust axis in the world (unit).
+    pub axis_world: [f64; 3],
+}
+
+pub(crate) struct Rotor {
+    pub(crate) name: String,
+    pub(crate) body: RigidBodyHandle,
+    /// Hub in the body's frame.
+    pub(crate) hub_local: Vector,
+    /// Thrust axis in the body's frame (unit).
+    pub(crate) axis_local: Vector,
+    pub(crate) spin: f64,
+    pub(crate) propeller: Propeller,
+    pub(crate) ground_effect: GroundEffect,
+    pub(crate) motor: Motor,
+    rng: NoiseRng,
+}
+
+/// The rotors of one vehicle.
+pub(crate) struct Rotors {
+    pub(crate) rotors: Vec<Rotor>,
+    sensor: CurrentSensor,
+    /// Rays longer than this find no surface, m.
+    pub(crate) cutoff_m: f64,
+}
+
+pub(crate) fn v3(a: Vector) -> [f64; 3] {
+    [a.x as f64, a.y as f64, a.z as f64]
+}
+
+impl Rotors {
+    /// The rotors of `model` as `spec` configures them, for the vehicle `name` in a world seeded
+    /// `seed`; `body_of` finds a link's body.
+    pub(crate) fn build(
+        model: &Model,
+        spec: &VehicleSpec,
+        name: &str,
+        seed: u64,
+        body_of: &dyn Fn(&str) -> Result<RigidBodyHandle>,
+    ) -> Result<Self> {
+        let mut rotors = Vec::with_capacity(model.rotors.len());
+        for r in &model.rotors {
+            let ground_effect = spec
+                .aero
+                .ground_effect
+                .get(&r.link)
+                .copied()
+                .unwrap_or(r.ground_effect);
+            let local = model
+                .frames
+                .get(&r.link)
+                .map(|(_, p)| *p)
+                .unwrap_or_else(rapier3d::na::Isometry3::identity);
+            let t = local.translation.vector;
+            let a = local.rotation * rapier3d::na::Vector3::z();
+            rotors.push(Rotor {
+                name: r.link.clone(),
+                body: body_of(&r.link)?,
+                hub_local: Vector::new(t.x as Real, t.y as Real, t.z as Real),
+                axis_local: Vector::new(a.x as Real, a.y as Real, a.z as Real),
+                spin: f64::from(r.spin),
+                propeller: r.propeller,
+                ground_effect,
+                motor: Motor::new(r.motor, r.esc, r.propeller.c_q),
+                rng: noise_stream(seed, name, &format!("current/{}", r.link)),
+            });
+        }
+        Ok(Self {
+            rotors,
+            sensor: spec.sensor,
+            cutoff_m: spec.aero.cutoff_height_m,
+        })
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.rotors.len()
+    }
+
+    /// Starts every motor at the speed that gives `share_n` in free air.
+    pub(crate) fn spin_up(&mut self, share_n: f64, samples: &mut [RotorSample]) {
+        for (r, s) in self.rotors.iter_mut().zip(samples) {
+            let w = r.propeller.omega_for_thrust(share_n);
+            r.motor.set_steady(w);
+            s.thrust_req_n = share_n;
+            s.thrust_ref_n = share_n;
+            s.omega_ref_rad_s = w;
+        }
+    }
+
+    /// Sense: hub poses, rays, speeds, currents and their measurements, and the thrust and
+    /// ground-effect factor acting at this state.
+    pub(crate) fn sense(&mut self, bodies: &RigidBodySet, scene: &Scene, out: &mut [RotorSample]) {
+        for (r, s) in self.rotors.iter_mut().zip(out.iter_mut()) {
+            let body = &bodies[r.body];
+            let hub = body.position().transform_point(r.hub_local);
+            let axis = body.rotation() * r.axis_local;
+            let hit = scene.cast_ray_m(hub, -axis, self.cutoff_m);
+            s.surface_hit = hit.is_some();
+            s.height_m = hit.unwrap_or(self.cutoff_m);
+            s.hub_world_m = v3(hub);
+            s.axis_world = v3(axis);
+            let st = &r.motor.state;
+            s.current_a = st.current_a;
+            s.omega_rad_s = st.omega_rad_s;
+            s.current_meas_a = self.sensor.measure(st, &mut r.rng);
+            let w = st.omega_rad_s;
+            s.ge_factor = r.ground_effect.factor(hit, r.propeller.radius_m);
+            s.thrust_n = s.ge_factor * r.propeller.c_f * w * w.abs();
+        }
+    }
+
+    /// Actuate: each motor over `dt_s` towards its reference, then the thrust at the heights
+    /// sensed. With `prescribed` thrusts the motors are bypassed (open-loop checks).
+    pub(crate) fn actuate(
+        &mut self,
+        samples: &mut [RotorSample],
+        prescribed: Option<&[f64]>,
+        t_s: f64,
+        dt_s: f64,
+        vehicle: &str,
+    ) -> Result<()> {
+        for (i, (r, s)) in self.rotors.iter_mut().zip(samples.iter_mut()).enumerate() {
+            if let Some(f) = prescribed {
+                s.thrust_n = f.get(i).copied().unwrap_or(0.0);
+                s.ge_factor = 1.0;
+                continue;
+            }
+            r.motor.step(s.omega_ref_rad_s, dt_s);
+            let w = r.motor.state.omega_rad_s;
+            if !w.is_finite() || w.abs() > r.motor.params.omega_max_rad_s {
+                return Err(Error::Diverged {
+                    t_s,
+                    body: format!("vehicle `{vehicle}` rotor `{}`", r.name),
+                    quantity: "omega_rad_s",
+                    value: w,
+                });
+            }
+            let h = s.surface_hit.then_some(s.height_m);
+            s.ge_factor = r.ground_effect.factor(h, r.propeller.radius_m);
+            s.thrust_n = s.ge_factor * r.propeller.c_f * w * w.abs();
+            s.omega_rad_s = w;
+            s.current_a = r.motor.state.current_a;
+        }
+        Ok(())
+    }
+
+    /// Applies each rotor's thrust at its hub and (unless `no_reaction`) its reaction torque.
+    pub(crate) fn apply(
+        &self,
+        bodies: &mut RigidBodySet,
+        samples: &[RotorSample],
+        no_reaction: bool,
+    ) {
+        for (r, s) in self.rotors.iter().zip(samples) {
+            let w = r.motor.state.omega_rad_s;
+            let body = &mut bodies[r.body];
+            let axis = body.rotation() * r.axis_local;
+            let hub = body.position().transform_point(r.hub_local);
+            body.add_force_at_point(axis * s.thrust_n as Real, hub, true);
+            if !no_reaction {
+                let reaction = -r.spin * r.propeller.c_q * w * w.abs();
+                body.add_torque(axis * reaction as Real, true);
+            }
+        }
+    }
+
+    /// Electrical power the motors draw (regeneration not credited), W.
+    pub(crate) fn electrical_power_w(&self) -> f64 {
+        self.rotors
+            .iter()
+            .map(|r| r.motor.electrical_power_w().max(0.0))
+            .sum()
+    }
+
+    /// Speed references for thrusts in free air, written into the samples.
+    pub(crate) fn command_thrusts(&self, thrusts_n: &[f64], samples: &mut [RotorSample]) {
+        for ((r, s), f) in self.rotors.iter().zip(samples).zip(thrusts_n) {
+            s.thrust_ref_n = *f;
+            s.omega_ref_rad_s = r.propeller.omega_for_thrust(*f);
+        }
+    }
+}
