@@ -22,7 +22,7 @@ fn write_world(dir: &Path, name: &str, body: &str) -> String {
     p.to_string_lossy().to_string()
 }
 
-const GOOD: &str = "model = \"models/bench_2dof.urdf\"\nduration_s = 0.1\n[reference]\nz = [{ t_s = 0.0, value = 0.3 }]\n";
+const GOOD: &str = "duration_s = 0.1\n[[vehicle]]\nname = \"bench\"\nmodel = \"models/bench_2dof.urdf\"\n[vehicle.reference]\nz = [{ t_s = 0.0, value = 0.3 }]\n";
 
 #[test]
 fn malformed_world_names_file_and_line() {
@@ -45,12 +45,12 @@ fn unknown_field_and_nonphysical_values_are_named() {
     let w = write_world(
         dir.path(),
         "typo.toml",
-        &format!("{GOOD}[control]\nrate_hzz = 100\n"),
+        &format!("{GOOD}[vehicle.control]\nrate_hzz = 100\n"),
     );
     let (ok, err) = dronecoil(&["check", &w]);
     assert!(!ok);
     assert!(
-        err.contains("typo.toml:6:") && err.contains("rate_hzz"),
+        err.contains("typo.toml:8:") && err.contains("rate_hzz"),
         "{err}"
     );
 
@@ -74,7 +74,7 @@ fn unknown_field_and_nonphysical_values_are_named() {
     let w = write_world(
         dir.path(),
         "rotor.toml",
-        &format!("{GOOD}[aero.ground_effect.rotor9]\nmodel = \"none\"\n"),
+        &format!("{GOOD}[vehicle.aero.ground_effect.rotor9]\nmodel = \"none\"\n"),
     );
     let (ok, err) = dronecoil(&["check", &w]);
     assert!(!ok && err.contains("rotor9"), "{err}");
@@ -161,7 +161,7 @@ fn diverging_run_stops_and_keeps_its_outputs() {
     let w = write_world(
         dir.path(),
         "w.toml",
-        "model = \"models/bench_2dof.urdf\"\nduration_s = 5.0\n[start]\nz_m = 0.3\n[reference]\nz = [{ t_s = 0.0, value = 0.3 }, { t_s = 0.5, value = 1.4, ramp_s = 0.2 }]\n",
+        "duration_s = 5.0\n[[vehicle]]\nname = \"bench\"\nmodel = \"models/bench_2dof.urdf\"\n[vehicle.start]\nz_m = 0.3\n[vehicle.reference]\nz = [{ t_s = 0.0, value = 0.3 }, { t_s = 0.5, value = 1.4, ramp_s = 0.2 }]\n",
     );
     let out = dir.path().join("out");
     let (ok, err) = dronecoil(&["run", &w, "--out", out.to_str().unwrap()]);
@@ -170,7 +170,7 @@ fn diverging_run_stops_and_keeps_its_outputs() {
         err.contains("diverged at t =") && err.contains("rotor") && err.contains("omega_rad_s"),
         "{err}"
     );
-    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let csv = std::fs::read_to_string(out.join("bench/timeseries.csv")).unwrap();
     assert!(
         csv.lines().count() > 10,
         "rows written before the divergence are kept"
@@ -179,4 +179,109 @@ fn diverging_run_stops_and_keeps_its_outputs() {
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(metrics["completed"], false);
     assert!(metrics["error"].as_str().unwrap().contains("diverged"));
+}
+
+#[test]
+fn a_world_in_the_old_one_vehicle_form_is_shown_the_new_form() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let w = write_world(
+        dir.path(),
+        "old.toml",
+        "model = \"models/bench_2dof.urdf\"\nduration_s = 0.1\n[reference]\nz = [{ t_s = 0.0, value = 0.3 }]\n",
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(!ok);
+    assert!(
+        err.contains("old.toml:1")
+            && err.contains("old one-vehicle form")
+            && err.contains("[[vehicle]]")
+            && err.contains("[vehicle.control]"),
+        "{err}"
+    );
+}
+
+#[test]
+fn vehicle_names_must_be_unique_and_set_names_known_vehicles() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let quad = "[[vehicle]]\nname = \"quad\"\nmodel = \"models/quadrotor.urdf\"\n[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\n";
+    let quad3 = "[[vehicle]]\nname = \"quad3\"\nmodel = \"models/quadrotor.urdf\"\n[vehicle.start]\nposition_m = [9.0, 0.0, 1.0]\n";
+    let w = write_world(
+        dir.path(),
+        "dup.toml",
+        &format!("duration_s = 0.1\n{quad}{quad}"),
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(
+        !ok && err.contains("dup.toml:") && err.contains("unique"),
+        "{err}"
+    );
+    // `quad` with count = 3 makes quad1..quad3: the second entry's name collides.
+    let w = write_world(
+        dir.path(),
+        "count.toml",
+        &format!(
+            "duration_s = 0.1\n{}{quad3}",
+            quad.replace("[vehicle.start]", "count = 3\n[vehicle.start]")
+        ),
+    );
+    let (ok, err) = dronecoil(&["check", &w]);
+    assert!(
+        !ok && err.contains("`quad3`") && err.contains("unique"),
+        "{err}"
+    );
+
+    let w = write_world(dir.path(), "one.toml", &format!("duration_s = 0.1\n{quad}"));
+    let (ok, err) = dronecoil(&["run", &w, "--set", "vehicle.qaud.count=2"]);
+    assert!(
+        !ok && err.contains("qaud") && err.contains("known: quad"),
+        "{err}"
+    );
+    let out = dir.path().join("out");
+    let (ok, err) = dronecoil(&[
+        "run",
+        &w,
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "vehicle.quad.count=3",
+        "--set",
+        "vehicle.quad.grid={ spacing_m = [30.0, 30.0], columns = 2 }",
+    ]);
+    assert!(ok, "{err}");
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(
+        m["vehicles"],
+        serde_json::json!(["quad1", "quad2", "quad3"])
+    );
+    let csv = std::fs::read_to_string(out.join("quad3/timeseries.csv")).unwrap();
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let row: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|c| c.parse().unwrap())
+        .collect();
+    let at = |c: &str| row[header.iter().position(|h| *h == c).unwrap()];
+    // quad3 sits in the second row of the grid: offset (0, 30) m.
+    assert!((at("x_m") - 0.0).abs() < 1e-6 && (at("y_m") - 30.0).abs() < 1e-6);
+}
+
+#[test]
+fn an_unknown_vehicle_in_the_library_is_an_error_naming_the_known_ones() {
+    let world = common::load("bench_hover_pitch.toml", &[]);
+    let mut sim = dronecoil::Simulation::new(&world).unwrap();
+    let e = sim
+        .command_rotor_speeds("quad", &[100.0, 100.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("quad") && e.contains("known: bench"), "{e}");
+    let e = sim
+        .command_rotor_speeds("bench", &[100.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("2 rotors"), "{e}");
 }

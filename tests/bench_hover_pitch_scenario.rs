@@ -8,15 +8,15 @@ use dronecoil::io::run::{RunOptions, run};
 
 #[test]
 fn hover_and_pitch_hold_their_references_and_write_every_output() {
-    let (world, model) = common::load("bench_hover_pitch.toml", &[]);
+    let world = common::load("bench_hover_pitch.toml", &[]);
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = run(&world, &model, &opts).unwrap();
+    let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none(), "{:?}", out.error);
-    let m = &out.metrics;
+    let m = common::bench_metrics(&out);
     assert!(m.steady_samples > 20_000);
     let z_err = m.z_track_max_abs_err_m.unwrap();
     let p_err = m.pitch_track_max_abs_err_rad.unwrap();
@@ -24,15 +24,26 @@ fn hover_and_pitch_hold_their_references_and_write_every_output() {
     assert!(p_err < 2e-3, "pitch error {p_err} rad");
     assert!(!m.nonfinite_seen);
 
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
-            .unwrap();
+    let read = |rel: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join(rel)).unwrap()).unwrap()
+    };
+    let world_json = read("metrics.json");
     for key in [
         "steps",
         "dt_s",
         "sim_time_s",
         "wall_time_s",
         "steps_per_second",
+        "vehicle_steps_per_second",
+        "vehicles",
+        "collisions",
+    ] {
+        assert!(!world_json[key].is_null(), "metrics.json lacks {key}");
+    }
+    assert_eq!(world_json["steps"], 40_000);
+    assert_eq!(world_json["vehicles"], serde_json::json!(["bench"]));
+    let json = read("bench/metrics.json");
+    for key in [
         "z_final_m",
         "z_track_rmse_m",
         "pitch_track_rmse_rad",
@@ -42,11 +53,10 @@ fn hover_and_pitch_hold_their_references_and_write_every_output() {
         let v = &json[key];
         assert!(!v.is_null(), "metrics.json lacks {key}");
     }
-    assert_eq!(json["steps"], 40_000);
     assert_eq!(json["rotor1_current_mean_a"].as_array().unwrap().len(), 3);
     assert!((json["z_final_m"].as_f64().unwrap() - 0.3).abs() < 2e-3);
 
-    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("bench/timeseries.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
     for col in [

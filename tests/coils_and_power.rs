@@ -4,7 +4,7 @@
 
 mod common;
 
-use dronecoil::wpt;
+use dronecoil::wpt::circuit as wpt;
 use dronecoil::wpt::coil::{Axis, Coil, MutualTable, mutual, pose};
 use dronecoil::wpt::inductance::{
     MU0, circle_polyline, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
@@ -260,28 +260,28 @@ fn bad_coil_files_give_clear_errors() {
 
 #[test]
 fn bench_ipt_couples_at_the_papers_k_and_efficiency() {
-    let (world, model) = common::load("bench_ipt.toml", &[]);
+    let world = common::load("bench_ipt.toml", &[]);
     let dir = tempfile::tempdir().unwrap();
     let opts = dronecoil::io::run::RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = dronecoil::io::run::run(&world, &model, &opts).unwrap();
+    let out = dronecoil::io::run::run(&world, &opts).unwrap();
     assert!(out.error.is_none());
-    let m = &out.metrics;
+    let m = common::bench_metrics(&out).link.expect("link metrics");
     let (kmin, kmax) = (m.k_min.unwrap(), m.k_max.unwrap());
     assert!(kmin > 0.097 && kmax < 0.103, "k in [{kmin}, {kmax}]");
     let (emin, emax) = (m.eta_min.unwrap(), m.eta_max.unwrap());
     assert!(emin > 0.966 && emax < 0.969, "η in [{emin}, {emax}]");
     // ≈ 85 W for the 29 s of steady windows.
-    let e = m.energy_received_j.unwrap();
+    let e = m.energy_received_j;
     assert!(e > 80.0 * 29.0 && e < 90.0 * 29.0, "{e} J");
     assert_eq!(
         m.link_exact_fraction,
         Some(0.0),
         "every pose was inside the table"
     );
-    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("bench/timeseries.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     for c in ["k", "eta", "p_received_w"] {
         assert!(
@@ -289,9 +289,10 @@ fn bench_ipt_couples_at_the_papers_k_and_efficiency() {
             "timeseries.csv lacks {c}"
         );
     }
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
-            .unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("bench/metrics.json")).unwrap(),
+    )
+    .unwrap();
     for k in [
         "k_min",
         "k_max",

@@ -1,8 +1,11 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use dronecoil::config::model::Model;
-use dronecoil::config::world::World;
+use dronecoil::World;
+use dronecoil::io::metrics::bench::BenchMetrics;
+use dronecoil::io::metrics::multirotor::MultirotorMetrics;
+use dronecoil::io::run::RunOutcome;
+use dronecoil::sim::{BenchSample, MultirotorSample, Simulation};
 use std::path::{Path, PathBuf};
 
 /// The crate's root folder.
@@ -10,15 +13,43 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// Loads a world from `worlds/` with overrides, and its model.
-pub fn load(world: &str, overrides: &[(&str, &str)]) -> (World, Model) {
+/// Loads a world from `worlds/` with overrides.
+pub fn load(world: &str, overrides: &[(&str, &str)]) -> World {
     let ov: Vec<(String, String)> = overrides
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    let w = World::load_with_overrides(&root().join("worlds").join(world), &ov).expect("world");
-    let m = Model::load(&w.model_path()).expect("model");
-    (w, m)
+    World::load_with_overrides(&root().join("worlds").join(world), &ov).expect("world")
+}
+
+/// The sample of the bench named `bench`.
+pub fn bench(sim: &Simulation) -> &BenchSample {
+    sim.vehicle("bench")
+        .and_then(|v| v.as_bench())
+        .expect("a bench named `bench`")
+        .sample()
+}
+
+/// The sample of the multirotor named `name`.
+pub fn multirotor<'a>(sim: &'a Simulation, name: &str) -> &'a MultirotorSample {
+    sim.vehicle(name)
+        .and_then(|v| v.as_multirotor())
+        .expect("a multirotor")
+        .sample()
+}
+
+/// The metrics of the bench named `bench`.
+pub fn bench_metrics(out: &RunOutcome) -> &BenchMetrics {
+    out.vehicle("bench")
+        .and_then(|m| m.as_bench())
+        .expect("bench metrics")
+}
+
+/// The metrics of the multirotor named `name`.
+pub fn multirotor_metrics<'a>(out: &'a RunOutcome, name: &str) -> &'a MultirotorMetrics {
+    out.vehicle(name)
+        .and_then(|m| m.as_multirotor())
+        .expect("multirotor metrics")
 }
 
 /// Path of a file under the crate root.

@@ -9,22 +9,24 @@ use dronecoil::io::sweep::{parse_group, run_sweep};
 
 #[test]
 fn noise_free_estimate_meets_the_papers_simulation_bounds() {
-    let (world, model) = common::load("bench_hover_pitch.toml", &[]);
-    assert!(world.spec.estimator.enabled);
+    let world = common::load("bench_hover_pitch.toml", &[]);
+    assert!(world.vehicles[0].spec.estimator.enabled);
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let m = run(&world, &model, &opts).unwrap().metrics;
+    let out = run(&world, &opts).unwrap();
+    let m = common::bench_metrics(&out);
     let z_err = m.z_est_max_abs_err_m.unwrap();
     let p_err = m.pitch_est_max_abs_err_rad.unwrap();
     assert!(z_err < 3e-3, "altitude estimate error {z_err} m");
     assert!(p_err < 0.04, "pitch estimate error {p_err} rad");
     assert_eq!(m.est_saturated_fraction, Some(0.0));
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("metrics.json")).unwrap())
-            .unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("bench/metrics.json")).unwrap(),
+    )
+    .unwrap();
     for k in [
         "z_est_mean_err_m",
         "z_est_max_abs_err_m",
@@ -36,7 +38,7 @@ fn noise_free_estimate_meets_the_papers_simulation_bounds() {
     ] {
         assert!(json[k].is_number(), "metrics.json lacks {k}");
     }
-    let csv = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("bench/timeseries.csv")).unwrap();
     let header = csv.lines().next().unwrap();
     for c in [
         "z_est_m",
@@ -68,7 +70,7 @@ fn predicted_error_m(z: f64, s_a: f64, s_b: f64) -> f64 {
 #[test]
 fn table2_rows_match_the_closed_form_prediction() {
     let groups = [parse_group(
-        "estimator.ca_scale:estimator.cb_scale=1:1,1.05:1.05,1.05:0.95,0.95:1.05,0.95:0.95",
+        "vehicle.bench.estimator.ca_scale:vehicle.bench.estimator.cb_scale=1:1,1.05:1.05,1.05:0.95,0.95:1.05,0.95:0.95",
     )
     .unwrap()];
     let rows = run_sweep(&common::path("worlds/bench_table2.toml"), &groups, 0, false).unwrap();
@@ -78,7 +80,7 @@ fn table2_rows_match_the_closed_form_prediction() {
         assert!(r.error.is_none(), "{:?}", r.error);
         let s_a: f64 = r.overrides[0].1.parse().unwrap();
         let s_b: f64 = r.overrides[1].1.parse().unwrap();
-        let got = r.metrics["z_est_mean_err_m"];
+        let got = r.metrics["bench.z_est_mean_err_m"];
         let want = predicted_error_m(0.3, s_a, s_b);
         assert!(
             (got - want).abs() < 3e-3,
@@ -91,18 +93,18 @@ fn table2_rows_match_the_closed_form_prediction() {
 
 #[test]
 fn identify_recovers_ca_and_cb_from_noisy_currents() {
-    let (world, model) = common::load("bench_identify.toml", &[]);
-    assert!(world.spec.sensor.noise_std_a > 0.0);
+    let world = common::load("bench_identify.toml", &[]);
+    assert!(world.vehicles[0].spec.sensor.noise_std_a > 0.0);
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = run(&world, &model, &opts).unwrap();
+    let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none());
     // Out of ground effect the estimate saturates and is flagged — never NaN.
-    assert!(out.metrics.est_saturated_fraction.unwrap() > 0.1);
-    let csv = dir.path().join("timeseries.csv");
+    assert!(common::bench_metrics(&out).est_saturated_fraction.unwrap() > 0.1);
+    let csv = dir.path().join("bench/timeseries.csv");
     assert!(
         !std::fs::read_to_string(&csv)
             .unwrap()
@@ -128,11 +130,12 @@ fn identify_recovers_ca_and_cb_from_noisy_currents() {
 
 #[test]
 fn loops_closed_on_the_estimate_stay_stable() {
-    let (world, model) = common::load(
+    let world = common::load(
         "bench_hover_pitch.toml",
-        &[("control.feedback", "\"estimate\"")],
+        &[("vehicle.bench.control.feedback", "\"estimate\"")],
     );
-    let m = run(&world, &model, &RunOptions::default()).unwrap().metrics;
+    let out = run(&world, &RunOptions::default()).unwrap();
+    let m = common::bench_metrics(&out);
     let z_err = m.z_track_max_abs_err_m.unwrap();
     assert!(z_err < 10e-3, "z leaves ±10 mm: {z_err} m");
     assert!(m.pitch_track_max_abs_err_rad.unwrap() < 0.05);
@@ -163,6 +166,7 @@ fn a_failed_run_is_a_row_not_a_lost_sweep() {
     assert!(
         header.contains(&"dt_s") && header.contains(&"duration_s") && header.contains(&"error")
     );
-    assert!(header.contains(&"z_track_rmse_m"));
+    assert!(header.contains(&"bench.z_track_rmse_m"));
+    assert!(header.contains(&"vehicle_steps_per_second"));
     assert_eq!(text.lines().count(), 3);
 }

@@ -11,33 +11,37 @@ use dronecoil::sim::Simulation;
 fn steady_current_ratio_matches_eq14_at_three_heights() {
     for z in [0.1, 0.3, 0.5] {
         let zs = z.to_string();
-        let (world, mut model) = common::load(
+        let mut world = common::load(
             "bench_hover_pitch.toml",
             &[
-                ("start.z_m", zs.as_str()),
-                ("reference.z", &format!("[{{ t_s = 0.0, value = {z} }}]")),
-                ("reference.pitch", "[]"),
+                ("vehicle.bench.start.z_m", zs.as_str()),
+                (
+                    "vehicle.bench.reference.z",
+                    &format!("[{{ t_s = 0.0, value = {z} }}]"),
+                ),
+                ("vehicle.bench.reference.pitch", "[]"),
             ],
         );
+        let model = std::sync::Arc::make_mut(&mut world.vehicles[0].model);
         for r in &mut model.rotors {
             r.motor.viscous_nm_s_rad = 0.0;
             r.motor.coulomb_nm = 0.0;
         }
-        let mut sim = Simulation::new(&world, &model).unwrap();
+        let mut sim = Simulation::new(&world).unwrap();
         let (mut sums, mut count) = ([0.0f64; 2], 0usize);
         let mut heights = [0.0f64; 2];
         while sim.time_s() < 8.0 {
             sim.step().unwrap();
             if sim.time_s() > 6.0 {
                 for i in 0..2 {
-                    sums[i] += sim.sample().rotors[i].current_a;
-                    heights[i] += sim.sample().rotors[i].height_m;
+                    sums[i] += common::bench(&sim).rotors[i].current_a;
+                    heights[i] += common::bench(&sim).rotors[i].height_m;
                 }
                 count += 1;
             }
         }
         let weight = 7.0 * 9.81;
-        for (i, r) in model.rotors.iter().enumerate() {
+        for (i, r) in world.vehicles[0].model.rotors.iter().enumerate() {
             let i_mean = sums[i] / count as f64;
             let h = heights[i] / count as f64;
             let i_inf = r.propeller.c_q / (r.motor.k_tau_nm_a * r.propeller.c_f) * weight / 2.0;

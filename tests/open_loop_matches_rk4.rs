@@ -43,18 +43,18 @@ fn rk4(mut s: [f64; 4], f1: f64, f2: f64, dt: f64, n: usize) -> Vec<[f64; 4]> {
 
 #[test]
 fn bench_follows_eq17_under_constant_thrust() {
-    let (world, model) = common::load(
+    let world = common::load(
         "bench_hover_pitch.toml",
         &[
-            ("start.z_m", "0.5"),
-            ("aero.ground_effect.rotor1.model", "\"none\""),
-            ("aero.ground_effect.rotor2.model", "\"none\""),
+            ("vehicle.bench.start.z_m", "0.5"),
+            ("vehicle.bench.aero.ground_effect.rotor1.model", "\"none\""),
+            ("vehicle.bench.aero.ground_effect.rotor2.model", "\"none\""),
         ],
     );
     // Initial accelerations: z'' ≈ 0.06 m/s², θ'' ≈ 0.08 rad/s² (both < 0.5).
     let (f1, f2) = (34.70, 34.40);
-    let mut sim = dronecoil::sim::Simulation::new(&world, &model).unwrap();
-    sim.prescribe_thrusts(Some(vec![f1, f2]));
+    let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
+    sim.prescribe_thrusts("bench", Some(&[f1, f2])).unwrap();
     let dt = world.spec.dt_s;
     let n = (2.0 / dt).round() as usize;
     let reference = rk4([0.5, 0.0, 0.0, 0.0], f1, f2, dt / 10.0, n * 10);
@@ -62,7 +62,7 @@ fn bench_follows_eq17_under_constant_thrust() {
     let mut worst_th: f64 = 0.0;
     for k in 1..=n {
         sim.step().unwrap();
-        let s = sim.sample();
+        let s = common::bench(&sim);
         let r = reference[k * 10];
         worst_z = worst_z.max((s.z_m - r[0]).abs());
         worst_th = worst_th.max((s.pitch_rad - r[2]).abs());

@@ -30,25 +30,25 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
     std::fs::write(
         &world,
         format!(
-            "model = {model:?}\nduration_s = 12.0\n[battery]\ncells_series = 4\ncapacity_ah = 5.2\n\
-             [trajectory]\nwaypoints = [{{ position_m = [0.0, 0.0, 4.0], speed_m_s = 1.0 }}, \
+            "duration_s = 12.0\n[[vehicle]]\nname = \"quad\"\nmodel = {model:?}\n\
+             [vehicle.battery]\ncells_series = 4\ncapacity_ah = 5.2\n\
+             [vehicle.trajectory]\nwaypoints = [{{ position_m = [0.0, 0.0, 4.0], speed_m_s = 1.0 }}, \
              {{ position_m = [0.0, 0.0, 4.0], speed_m_s = 1.0 }}]\nstart_hold_s = 20.0\n"
         ),
     )
     .unwrap();
-    let w = dronecoil::config::world::World::load(&world).unwrap();
-    let m = dronecoil::config::model::Model::load(&w.model_path()).unwrap();
-    let mut sim = dronecoil::sim::Simulation::new(&w, &m).unwrap();
+    let w = dronecoil::World::load(&world).unwrap();
+    let mut sim = dronecoil::Simulation::new(&w).unwrap();
     let (mut sum, mut n) = (0.0, 0);
     while sim.time_s() < 12.0 {
         sim.step().unwrap();
         if sim.time_s() > 6.0 {
-            let s = sim.sample();
+            let s = common::multirotor(&sim, "quad");
             assert!(
                 s.rotors.iter().all(|r| r.ge_factor < 1.0001),
                 "out of ground effect"
             );
-            sum += s.flight.unwrap().power_draw_w;
+            sum += s.power_draw_w;
             n += 1;
         }
     }
@@ -64,24 +64,27 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
     );
 }
 
-fn hover_pad_csv() -> (tempfile::TempDir, dronecoil::io::output::Metrics) {
-    let (world, model) = common::load("quad_hover_pad.toml", &[("output.decimation", "1")]);
+fn hover_pad_csv() -> (
+    tempfile::TempDir,
+    dronecoil::io::metrics::multirotor::MultirotorMetrics,
+) {
+    let world = common::load("quad_hover_pad.toml", &[("output.decimation", "1")]);
     let dir = tempfile::tempdir().unwrap();
     let opts = RunOptions {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = run(&world, &model, &opts).unwrap();
+    let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none(), "{:?}", out.error);
-    (dir, out.metrics)
+    (dir, common::multirotor_metrics(&out, "quad").clone())
 }
 
 #[test]
 fn hover_over_a_pad_estimates_pass_its_edge_and_account_for_energy() {
     let (dir, metrics) = hover_pad_csv();
-    let text = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("quad/timeseries.csv")).unwrap();
     let (h, rows) = columns(&text);
-    let (t, z, z_est) = (col(&h, "t_s"), col(&h, "z_m"), col(&h, "z_est_m"));
+    let (t, z, z_est) = (col(&h, "t_s"), col(&h, "z_plane_m"), col(&h, "z_est_m"));
     let (roll, roll_est) = (col(&h, "roll_rad"), col(&h, "roll_est_rad"));
     let (pitch, pitch_est) = (col(&h, "pitch_rad"), col(&h, "pitch_est_rad"));
     // 1. Hover at the 0.1 m gap (8–20 s), noise off: within 5 mm and 0.01 rad.
@@ -144,7 +147,7 @@ fn hover_over_a_pad_estimates_pass_its_edge_and_account_for_energy() {
         (charge_ah / c_final - 1.0).abs() < 1e-3,
         "∫I dt = {charge_ah} Ah, C = {c_final} Ah"
     );
-    let e = metrics.energy_received_total_j.unwrap();
+    let e = metrics.link.unwrap().energy_received_total_j;
     assert!(
         e > 0.0 && (energy_j / e - 1.0).abs() < 1e-3,
         "∫P dt = {energy_j} J vs {e} J"
@@ -153,10 +156,10 @@ fn hover_over_a_pad_estimates_pass_its_edge_and_account_for_energy() {
 
 #[test]
 fn patrol_flies_its_laps_and_charges_on_every_one() {
-    let (world, model) = common::load("quad_patrol.toml", &[]);
-    let out = run(&world, &model, &RunOptions::default()).unwrap();
+    let world = common::load("quad_patrol.toml", &[]);
+    let out = run(&world, &RunOptions::default()).unwrap();
     assert!(out.error.is_none(), "{:?}", out.error);
-    let m = &out.metrics;
+    let m = common::multirotor_metrics(&out, "quad");
     assert_eq!(m.laps.len(), 3);
     for l in &m.laps {
         assert!(l.completed, "lap {} not completed", l.lap);
@@ -185,11 +188,11 @@ fn patrol_flies_its_laps_and_charges_on_every_one() {
 
 #[test]
 fn hover_closed_on_the_estimate_holds_the_gap() {
-    let (world, model) = common::load(
+    let world = common::load(
         "quad_hover_pad.toml",
         &[
-            ("control.feedback", "\"estimate\""),
-            ("control.estimate_feedback_from_s", "3.0"),
+            ("vehicle.quad.control.feedback", "\"estimate\""),
+            ("vehicle.quad.control.estimate_feedback_from_s", "3.0"),
             ("duration_s", "20.0"),
             ("output.decimation", "10"),
         ],
@@ -199,9 +202,9 @@ fn hover_closed_on_the_estimate_holds_the_gap() {
         out_dir: Some(dir.path().to_path_buf()),
         ..Default::default()
     };
-    let out = run(&world, &model, &opts).unwrap();
+    let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none());
-    let text = std::fs::read_to_string(dir.path().join("timeseries.csv")).unwrap();
+    let text = std::fs::read_to_string(dir.path().join("quad/timeseries.csv")).unwrap();
     let (h, rows) = columns(&text);
     let (t, gap, fb) = (col(&h, "t_s"), col(&h, "gap_m"), col(&h, "fb_estimate"));
     let hover: Vec<&Vec<f64>> = rows.iter().filter(|r| r[t] >= 8.0).collect();

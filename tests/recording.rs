@@ -8,7 +8,7 @@ use dronecoil::io::run::{RunOptions, run};
 
 #[test]
 fn recording_holds_scene_and_one_sample_per_logged_step() {
-    let (world, model) = common::load(
+    let world = common::load(
         "bench_pad_offset.toml",
         &[("duration_s", "1.0"), ("output.record_decimation", "20")],
     );
@@ -18,31 +18,31 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
         record: Some(rrd.clone()),
         ..Default::default()
     };
-    let out = run(&world, &model, &opts).unwrap();
+    let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none());
     let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
     // 1000 steps, logged every 20 plus t = 0.
     let logged = 1000 / 20 + 1;
     for e in [
-        "/signals/z_m",
-        "/signals/pitch_rad",
-        "/signals/current_a",
-        "/signals/thrust_n",
-        "/signals/ge_factor",
-        "/signals/rotor_height_m",
-        "/signals/omega_rad_s",
-        "/world/vehicle/beam",
-        "/world/thrust/rotor1",
-        "/world/thrust/rotor2",
+        "/signals/bench/z_m",
+        "/signals/bench/pitch_rad",
+        "/signals/bench/current_a",
+        "/signals/bench/thrust_n",
+        "/signals/bench/ge_factor",
+        "/signals/bench/rotor_height_m",
+        "/signals/bench/omega_rad_s",
+        "/world/bench/beam",
+        "/world/bench/thrust/rotor1",
+        "/world/bench/thrust/rotor2",
     ] {
         assert_eq!(counts.get(e).copied(), Some(logged), "{e}: {counts:?}");
     }
     for e in [
         "/world",
         "/world/ground",
-        "/world/pads/raised_pad",
-        "/world/vehicle/beam/visual0",
-        "/world/vehicle/beam/visual1",
+        "/world/static/raised_pad",
+        "/world/bench/beam/visual0",
+        "/world/bench/beam/visual1",
     ] {
         assert!(
             counts.contains_key(e),
@@ -53,7 +53,7 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
 
 #[test]
 fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
-    let (world, model) = common::load(
+    let world = common::load(
         "bench_ipt.toml",
         &[("duration_s", "0.5"), ("coil.table.enabled", "false")],
     );
@@ -63,17 +63,17 @@ fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
         record: Some(rrd.clone()),
         ..Default::default()
     };
-    run(&world, &model, &opts).unwrap();
+    run(&world, &opts).unwrap();
     let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
     let logged = 500 / 20 + 1;
     for e in [
-        "/signals/coupling_k",
-        "/signals/efficiency",
-        "/signals/power_w",
+        "/signals/bench/coupling_k",
+        "/signals/bench/efficiency",
+        "/signals/bench/power_w",
     ] {
         assert_eq!(counts.get(e).copied(), Some(logged), "{e}: {counts:?}");
     }
-    for e in ["/world/coils/pad", "/world/vehicle/beam/receiver_coil"] {
+    for e in ["/world/coils/pad", "/world/bench/beam/receiver_coil"] {
         assert!(counts.contains_key(e), "{e} missing: {counts:?}");
     }
 }

@@ -72,14 +72,14 @@ fn rapier_alone(model: &dronecoil::config::model::Model) -> usize {
 #[test]
 fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
     for feedback in ["\"truth\"", "\"estimate\""] {
-        let (world, model) = common::load(
+        let world = common::load(
             "bench_hover_pitch.toml",
             &[
-                ("control.feedback", feedback),
-                ("sensor.noise_std_a", "0.1"),
+                ("vehicle.bench.control.feedback", feedback),
+                ("vehicle.bench.sensor.noise_std_a", "0.1"),
             ],
         );
-        let mut sim = dronecoil::sim::Simulation::new(&world, &model).unwrap();
+        let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
         // Past the take-off and the switch to the estimate (5 s).
         while sim.time_s() < 6.0 {
             sim.step().unwrap();
@@ -89,7 +89,7 @@ fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
             sim.step().unwrap();
         }
         let ours = ALLOCATIONS.load(Ordering::Relaxed) - before;
-        let rapier = rapier_alone(&model);
+        let rapier = rapier_alone(&world.vehicles[0].model);
         assert_eq!(
             ours, rapier,
             "{feedback}: {ours} allocations in 1000 steps, rapier alone makes {rapier}"
@@ -99,8 +99,11 @@ fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
 
 #[test]
 fn quadrotor_steps_allocate_nothing_beyond_rapiers_own() {
-    let (world, model) = common::load("quad_hover_pad.toml", &[("sensor.noise_std_a", "0.1")]);
-    let mut sim = dronecoil::sim::Simulation::new(&world, &model).unwrap();
+    let world = common::load(
+        "quad_hover_pad.toml",
+        &[("vehicle.quad.sensor.noise_std_a", "0.1")],
+    );
+    let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
     for _ in 0..500 {
         sim.step().unwrap();
     }

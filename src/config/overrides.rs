@@ -122,8 +122,12 @@ mod tests {
         assert_eq!(v[0]["control"]["rate_hz"].as_integer(), Some(500));
         assert_eq!(v[1]["count"].as_integer(), Some(3));
         assert_eq!(t["seed"].as_integer(), Some(4));
-        // The overridden key stays on its own line (8), with its comment.
-        assert_eq!(out.lines().nth(7), Some("rate_hz = 500 # kHz"));
+        // The overridden key keeps its place and its comment; untouched lines stay as written.
+        assert!(out.lines().any(|l| l == "rate_hz = 500 # kHz"), "{out}");
+        assert!(
+            out.contains("[vehicle.control]\nrate_hz = 500 # kHz\n"),
+            "{out}"
+        );
     }
 
     #[test]

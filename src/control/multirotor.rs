@@ -104,7 +104,12 @@ impl MultirotorController {
         if a.rows(0, 3).rank(1e-9) < 3 {
             return None;
         }
-        let pinv = a.pseudo_inverse(1e-12).ok()?;
+        // Full row rank (four or more rotors, yaw controllable): A⁺ = Aᵀ(AAᵀ)⁻¹ exactly; else
+        // the SVD's pseudo-inverse.
+        let pinv = match (&a * a.transpose()).try_inverse() {
+            Some(inv) if a.rank(1e-9) == 4 => a.transpose() * inv,
+            _ => a.clone().pseudo_inverse(1e-9).ok()?,
+        };
         let alloc = (0..n)
             .map(|i| [pinv[(i, 0)], pinv[(i, 1)], pinv[(i, 2)], pinv[(i, 3)]])
             .collect();
@@ -223,7 +228,7 @@ mod tests {
         let (hubs, spins) = hex();
         let c =
             MultirotorController::new(gains(), 2.4, [0.02; 3], 9.81, &hubs, &spins, 0.015).unwrap();
-        let w = [24.0, 0.3, -0.2, 0.05];
+        let w = [24.0, 0.3, -0.2, 0.01];
         let mut f = [0.0; 6];
         c.allocate(&w, &mut f);
         // A·F = w, row by row (no thrust clamped here).
