@@ -1,56 +1,80 @@
-//! Step rate of the full loop, every output and the recording off. One iteration = one
-//! `Simulation::step()` (1 ms of simulated time).
-//! - `bench_2dof/full_step`: the Fig. 7 world — rapier multibody, two rotor rays plus the midpoint
-//!   ray, ground effect, two motors with their ESCs, the current estimator (RLS), controllers.
-//! - `quadrotor/full_step`: the hover-pad world — one free body, five rays, four motors, the
-//!   four-rotor estimator, the cascaded controller, battery, and the coil link at 100 Hz from the
-//!   pose table.
+//! Step rate of `Simulation::step()`: one iteration is one step (1 ms of simulated time) of the
+//! whole world. Figures in vehicle-steps per second = iterations/s × vehicles.
+//!
+//! - `bench_2dof/full_step`: paper 000's bench (bench_hover_pitch, estimator on);
+//! - `quadrotor/full_step`: one quadrotor over a pad (quad_hover_pad);
+//! - `fleet/quad_N`: N quadrotors hovering 3 m apart (noise and estimator on), one thread;
+//! - `fleet_threads/quad_256`: the same with the per-vehicle stages on both cores.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use dronecoil::config::model::Model;
-use dronecoil::config::world::World;
-use dronecoil::sim::Simulation;
+use dronecoil::config::entry::Grid;
+use dronecoil::{Simulation, VehicleSpec, World, WorldSpec};
+use std::hint::black_box;
 use std::path::Path;
 
-fn bench_step(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let world = World::load_with_overrides(
-        &root.join("worlds/bench_hover_pitch.toml"),
-        &[("duration_s".into(), "1e9".into())],
-    )
-    .expect("world");
-    let model = Model::load(&world.model_path()).expect("model");
-    let mut sim = Simulation::new(&world, &model).expect("simulation");
-    // Settle into hover first so the benchmark measures the steady loop.
-    for _ in 0..5000 {
-        sim.step().expect("step");
-    }
-    let mut group = c.benchmark_group("bench_2dof");
-    group.throughput(Throughput::Elements(1));
-    group.bench_function("full_step", |b| b.iter(|| sim.step().expect("step")));
-    group.finish();
+fn root() -> &'static Path {
+    env!("CARGO_MANIFEST_DIR").as_ref()
 }
 
-fn quad_step(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let world = World::load_with_overrides(
-        &root.join("worlds/quad_hover_pad.toml"),
-        &[
-            ("duration_s".into(), "1e9".into()),
-            ("trajectory.start_hold_s".into(), "1e9".into()),
-        ],
-    )
-    .expect("world");
-    let model = Model::load(&world.model_path()).expect("model");
-    let mut sim = Simulation::new(&world, &model).expect("simulation");
-    for _ in 0..5000 {
-        sim.step().expect("step");
-    }
-    let mut group = c.benchmark_group("quadrotor");
-    group.throughput(Throughput::Elements(1));
-    group.bench_function("full_step", |b| b.iter(|| sim.step().expect("step")));
-    group.finish();
+fn fleet(n: u32) -> World {
+    let mut quad = VehicleSpec::new("quad", "models/quadrotor.urdf");
+    quad.count = Some(n);
+    quad.grid = Some(Grid::default_for(n));
+    quad.start.position_m = Some([0.0, 0.0, 1.0]);
+    quad.sensor.noise_std_a = 0.1;
+    quad.estimator.enabled = true;
+    quad.estimator.ceiling_m = 0.45;
+    let mut spec = WorldSpec::new(1000.0).with_vehicle(quad);
+    spec.ground.half_extent_m = 60.0;
+    World::from_spec(spec, root()).expect("fleet world")
 }
 
-criterion_group!(benches, bench_step, quad_step);
+fn warm(sim: &mut Simulation) {
+    for _ in 0..500 {
+        sim.step().expect("step");
+    }
+}
+
+fn steps(c: &mut Criterion) {
+    for (group, world) in [
+        ("bench_2dof", "worlds/bench_hover_pitch.toml"),
+        ("quadrotor", "worlds/quad_hover_pad.toml"),
+    ] {
+        let w = World::load_with_overrides(
+            &root().join(world),
+            &[("duration_s".into(), "1000.0".into())],
+        )
+        .expect("world");
+        let mut sim = Simulation::new(&w).expect("simulation");
+        warm(&mut sim);
+        let mut g = c.benchmark_group(group);
+        g.throughput(Throughput::Elements(1));
+        g.bench_function("full_step", |b| {
+            b.iter(|| black_box(sim.step()).expect("step"))
+        });
+        g.finish();
+    }
+    let mut g = c.benchmark_group("fleet");
+    for n in [1u32, 16, 64, 256] {
+        let mut sim = Simulation::new(&fleet(n)).expect("simulation");
+        warm(&mut sim);
+        g.throughput(Throughput::Elements(u64::from(n)));
+        g.bench_function(format!("quad_{n}"), |b| {
+            b.iter(|| black_box(sim.step()).expect("step"))
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("fleet_threads");
+    let n = 256;
+    let mut sim = Simulation::new(&fleet(n)).expect("simulation");
+    sim.set_threads(2).expect("threads");
+    warm(&mut sim);
+    g.throughput(Throughput::Elements(u64::from(n)));
+    g.bench_function(format!("quad_{n}"), |b| {
+        b.iter(|| black_box(sim.step()).expect("step"))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, steps);
 criterion_main!(benches);

@@ -1,0 +1,102 @@
+//! A user's own controller on the rotor speeds flies the quadrotor down onto the charging height
+//! over a pad: the built-in controller is off (`command_rotor_speeds`), the program reads the
+//! vehicle's state each millisecond and closes an altitude PD plus attitude PDs itself, mixing
+//! them to the four rotors. The link's coupling and received power are printed as it goes.
+//!
+//! `cargo run --release --example own_controller`
+
+use dronecoil::config::world::StaticBoxSpec;
+use dronecoil::wpt::link::{CoilWorldSpec, ReceiverSpec};
+use dronecoil::{Simulation, VehicleSpec, World, WorldSpec};
+
+fn main() -> Result<(), dronecoil::Error> {
+    let root: &std::path::Path = env!("CARGO_MANIFEST_DIR").as_ref();
+    // One pad on a 3 cm slab, the paper's coil pair; a quadrotor 0.6 m above it.
+    let coil: CoilWorldSpec = toml::from_str(
+        "k_on = 0.05\n[[transmitter]]\nname = \"pad\"\nfile = \"models/coils/paper_tx.toml\"\n\
+         center_m = [0.0, 0.0, 0.015]\ndrive_voltage_v = 24.0\nhousing_thickness_m = 0.03\n",
+    )
+    .map_err(|e| dronecoil::Error::invalid("own_controller.rs", "coil", e.to_string()))?;
+    let mut quad = VehicleSpec::new("quad", "models/quadrotor.urdf");
+    quad.start.position_m = Some([0.0, 0.0, 0.6]);
+    quad.receiver = Some(ReceiverSpec {
+        file: "models/coils/paper_rx.toml".into(),
+        link: "receiver".into(),
+        offset_m: [0.0; 3],
+        rpy_rad: [0.0; 3],
+        load_ohm: 1.96,
+    });
+    let mut spec = WorldSpec::new(12.0)
+        .with_vehicle(quad)
+        .with_static_box(StaticBoxSpec {
+            name: "slab".into(),
+            center_m: [0.0, 0.0, 0.015],
+            size_m: [0.7, 0.7, 0.03],
+            yaw_rad: 0.0,
+        });
+    spec.coil = Some(coil);
+    let world = World::from_spec(spec, root)?;
+    let mut sim = Simulation::new(&world)?;
+
+    // The user's controller: nominal mass and inertia, hub positions and propeller constant of
+    // models/quadrotor.urdf and its sidecar.
+    let (m, g, j, a, c_f) = (2.0, 9.81, 0.0252, 0.1767767, 1.8054e-5);
+    let target_z: f64 = 0.155; // body origin for a 0.1 m coil gap
+    let mut omega = [0.0; 4];
+    let mut integral = 0.0;
+    println!("   t s      z m    gap m       k   P_rx W");
+    while sim.time_s() < 12.0 {
+        let Some(q) = sim.vehicle("quad").and_then(|v| v.as_multirotor()) else {
+            unreachable!("the world has a multirotor named quad")
+        };
+        let s = q.sample().clone();
+        // Altitude: PID (triple pole at −3 rad/s) around the hover thrust — the integral takes up
+        // the ground effect's extra thrust near the pad; descend gently.
+        let z_ref = target_z.max(0.6 - 0.1 * s.t_s);
+        let (wz, wa) = (3.0, 15.0);
+        let e = z_ref - s.position_m[2];
+        integral += e * 1e-3;
+        let thrust =
+            m * (g + 3.0 * wz * wz * e - 3.0 * wz * s.velocity_m_s[2] + wz * wz * wz * integral);
+        // Roll and pitch to zero; position held by leaning (a small outer loop).
+        let roll_ref = 0.2 * s.position_m[1] + 0.3 * s.velocity_m_s[1];
+        let pitch_ref = -0.2 * s.position_m[0] - 0.3 * s.velocity_m_s[0];
+        let tx = j * (wa * wa * (roll_ref - s.rpy_rad[0]) - 2.0 * wa * s.rates_rad_s[0]);
+        let ty = j * (wa * wa * (pitch_ref - s.rpy_rad[1]) - 2.0 * wa * s.rates_rad_s[1]);
+        // Mix to rotors at (±a, ±a): 1 (+,+), 2 (−,+), 3 (−,−), 4 (+,−); yaw left to drift.
+        let f = [
+            thrust / 4.0 + tx / (4.0 * a) - ty / (4.0 * a),
+            thrust / 4.0 + tx / (4.0 * a) + ty / (4.0 * a),
+            thrust / 4.0 - tx / (4.0 * a) + ty / (4.0 * a),
+            thrust / 4.0 - tx / (4.0 * a) - ty / (4.0 * a),
+        ];
+        for (w, f) in omega.iter_mut().zip(f) {
+            *w = (f.max(0.0) / c_f).sqrt();
+        }
+        sim.command_rotor_speeds("quad", &omega)?;
+        sim.step()?;
+        if sim.steps() % 1000 == 0 {
+            let link = q_link(&sim);
+            println!(
+                "{:6.2} {:8.4} {:8.4} {:7.4} {:8.1}",
+                s.t_s, s.position_m[2], link.0, link.1, link.2
+            );
+        }
+    }
+    let s = sim
+        .vehicle("quad")
+        .and_then(|v| v.link().copied())
+        .unwrap_or_default();
+    assert!(
+        (s.gap_m - 0.1).abs() < 0.005,
+        "the user's controller should hold the 0.1 m gap, got {}",
+        s.gap_m
+    );
+    Ok(())
+}
+
+fn q_link(sim: &Simulation) -> (f64, f64, f64) {
+    sim.vehicle("quad")
+        .and_then(|v| v.link())
+        .map_or((f64::NAN, 0.0, 0.0), |l| (l.gap_m, l.k, l.power.load_w))
+}
