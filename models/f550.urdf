@@ -7,7 +7,8 @@
   the front (+x) between rotors 1 and 6; hubs 3 cm above the body's centre, the receiver coil's
   mount 4 cm below it. Masses: body (frame, pack, electronics) 2.3125 kg + 6 × 0.07 kg (a 2212
   motor of 56 g with a 13 g propeller) = 2.7325 kg. The rotors are fixed to the body and lumped
-  into one rigid body. Constants that URDF cannot hold are in f550.toml, keyed by link name.
+  into one rigid body. Collision shape: one 0.82 m × 0.82 m × 0.07 m box over the body and the
+  propeller discs. Constants that URDF cannot hold are in f550.toml, keyed by link name.
   Rotor numbering (seen from above): k = 1…6 at 30° + 60°·(k − 1) from +x; spins alternate.
 -->
 <robot name="f550">
@@ -46,8 +47,9 @@
       <geometry><box size="0.275 0.03 0.02"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.20 0.20 0.08"/></geometry>
+      <!-- One box over the body and the propeller discs: cheap for contacts between vehicles. -->
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <geometry><box size="0.82 0.82 0.07"/></geometry>
     </collision>
   </link>
 
@@ -59,7 +61,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
   <joint name="rotor2_mount" type="fixed">
     <parent link="base"/><child link="rotor2"/>
@@ -69,7 +70,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
   <joint name="rotor3_mount" type="fixed">
     <parent link="base"/><child link="rotor3"/>
@@ -79,7 +79,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
   <joint name="rotor4_mount" type="fixed">
     <parent link="base"/><child link="rotor4"/>
@@ -89,7 +88,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
   <joint name="rotor5_mount" type="fixed">
     <parent link="base"/><child link="rotor5"/>
@@ -99,7 +97,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
   <joint name="rotor6_mount" type="fixed">
     <parent link="base"/><child link="rotor6"/>
@@ -109,7 +106,6 @@
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.01"/></geometry></collision>
   </link>
 
   <joint name="receiver_mount" type="fixed">

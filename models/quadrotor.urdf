@@ -7,8 +7,8 @@
   motor, ESC, ground effect) are in quadrotor.toml, keyed by link name.
 
   Masses: body (frame, battery, electronics) 1.6 kg + 4 × 0.1 kg (motor and propeller) = 2.0 kg.
-  Collision shapes: the body box and each propeller's disc (for contacts between vehicles and
-  with the world). The rotors are fixed to the body; dronecoil lumps them into one rigid body (exact mass
+  Collision shape: one 0.66 m × 0.66 m × 0.07 m box over the body and the propeller discs (for
+  contacts between vehicles and with the world). The rotors are fixed to the body; dronecoil lumps them into one rigid body (exact mass
   properties), so the vehicle is a single free body in rapier.
   Rotor numbering (seen from above): 1 front-left (+x, +y), 2 rear-left (−x, +y),
   3 rear-right (−x, −y), 4 front-right (+x, −y); spins alternate.
@@ -25,8 +25,9 @@
       <geometry><box size="0.16 0.16 0.05"/></geometry>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.16 0.16 0.05"/></geometry>
+      <!-- One box over the body and the propeller discs: cheap for contacts between vehicles. -->
+      <origin xyz="0 0 0.02" rpy="0 0 0"/>
+      <geometry><box size="0.66 0.66 0.07"/></geometry>
     </collision>
     <visual>
       <origin xyz="0 0 0.02" rpy="0 0 0.7853981633974483"/>
@@ -46,7 +47,6 @@
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.01"/></geometry></collision>
   </link>
 
   <joint name="rotor2_mount" type="fixed">
@@ -57,7 +57,6 @@
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.01"/></geometry></collision>
   </link>
 
   <joint name="rotor3_mount" type="fixed">
@@ -68,7 +67,6 @@
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.01"/></geometry></collision>
   </link>
 
   <joint name="rotor4_mount" type="fixed">
@@ -79,7 +77,6 @@
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
-    <collision><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.01"/></geometry></collision>
   </link>
 
   <joint name="receiver_mount" type="fixed">

@@ -63,6 +63,8 @@ pub struct Motor {
     pub c_q: f64,
     /// State.
     pub state: MotorState,
+    /// Sub-step plan for the last `dt_s`: (dt, sub-steps, sub-step, current-loop factor).
+    plan: (f64, usize, f64, f64),
 }
 
 impl Motor {
@@ -73,6 +75,7 @@ impl Motor {
             esc,
             c_q,
             state: MotorState::default(),
+            plan: (f64::NAN, 1, 0.0, 0.0),
         }
     }
 
@@ -98,10 +101,13 @@ impl Motor {
         let kp = p.inertia_kg_m2 * self.esc.speed_bandwidth_rad_s / p.k_tau_nm_a;
         let ki = kp * self.esc.speed_bandwidth_rad_s / 10.0;
         let limit = self.esc.current_limit_a;
-        let tau = self.esc.current_tau_s.max(1e-9);
-        let n = ((dt_s / tau).ceil() as usize).clamp(1, 64);
-        let h = dt_s / n as f64;
-        let alpha = 1.0 - (-h / tau).exp();
+        if self.plan.0 != dt_s {
+            let tau = self.esc.current_tau_s.max(1e-9);
+            let n = ((dt_s / tau).ceil() as usize).clamp(1, 64);
+            let h = dt_s / n as f64;
+            self.plan = (dt_s, n, h, 1.0 - (-h / tau).exp());
+        }
+        let (_, n, h, alpha) = self.plan;
         let feed_forward = self.steady_current_a(omega_ref_rad_s);
         for _ in 0..n {
             let s = &mut self.state;
@@ -118,8 +124,9 @@ impl Motor {
             let accel =
                 (p.k_tau_nm_a * s.current_a - self.c_q * w * w.abs() - friction) / p.inertia_kg_m2;
             s.omega_rad_s = w + accel * h;
-            s.angle_rad = (s.angle_rad + s.omega_rad_s * h).rem_euclid(std::f64::consts::TAU);
+            s.angle_rad += s.omega_rad_s * h;
         }
+        self.state.angle_rad = self.state.angle_rad.rem_euclid(std::f64::consts::TAU);
     }
 
     /// Shaft (mechanical) power `K_τ·I·ω` minus nothing: the power the motor delivers, W.

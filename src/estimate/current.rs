@@ -189,6 +189,8 @@ struct Rls {
 struct SpeedModel {
     omega: f64,
     started: bool,
+    /// `(dt, 1 − exp(−ω_esc·dt))` for the last step length.
+    gain: (f64, f64),
 }
 
 /// The estimator for a set of rotors.
@@ -243,8 +245,10 @@ impl CurrentEstimator {
                 sm.omega = omega_ref_rad_s[i];
                 sm.started = true;
             }
-            let a = 1.0 - (-n.esc_bandwidth_rad_s * dt_s).exp();
-            let d_omega = a * (omega_ref_rad_s[i] - sm.omega);
+            if sm.gain.0 != dt_s {
+                sm.gain = (dt_s, 1.0 - (-n.esc_bandwidth_rad_s * dt_s).exp());
+            }
+            let d_omega = sm.gain.1 * (omega_ref_rad_s[i] - sm.omega);
             sm.omega += d_omega;
             let inertial = n.inertia_kg_m2 * (d_omega / dt_s) / n.k_tau_nm_a;
             let i_inf = n.c_q / (n.k_tau_nm_a * n.c_f) * thrust_req_n[i].max(0.0);

@@ -171,8 +171,24 @@ impl Simulation {
     /// when detected and an [`Error::Diverged`] names the time, the vehicle, the body and the
     /// quantity.
     pub fn step(&mut self) -> Result<()> {
+        // With a pool the whole step runs on it — the serial rapier step on one worker, the
+        // per-vehicle stages on all — so no thread outside the pool competes for the cores.
+        match self.pool.take() {
+            Some(pool) if self.vehicles.len() >= PARALLEL_MIN_VEHICLES => {
+                let r = pool.install(|| self.step_inner(true));
+                self.pool = Some(pool);
+                r
+            }
+            pool => {
+                self.pool = pool;
+                self.step_inner(false)
+            }
+        }
+    }
+
+    fn step_inner(&mut self, parallel: bool) -> Result<()> {
         let t_s = self.time_s();
-        let parallel = self.vehicles.len() >= PARALLEL_MIN_VEHICLES;
+        let couple_every = self.couple_every();
         {
             let ctx = StepCtx {
                 bodies: &self.physics.bodies,
@@ -181,16 +197,18 @@ impl Simulation {
                 t_s,
                 dt_s: self.dt_s,
                 step: self.step_index,
-                couple_every: self.pads.as_ref().map_or(1, |p| p.every_steps),
+                couple_every,
             };
-            let vehicles = &mut self.vehicles;
-            match (&self.pool, parallel) {
-                (Some(pool), true) => pool.install(|| {
-                    vehicles
-                        .par_iter_mut()
-                        .try_for_each(|v| v.pre_physics(&ctx))
-                })?,
-                _ => vehicles.iter_mut().try_for_each(|v| v.pre_physics(&ctx))?,
+            if parallel {
+                let chunk = self.vehicles.len().div_ceil(rayon::current_num_threads());
+                self.vehicles
+                    .par_iter_mut()
+                    .with_min_len(chunk)
+                    .try_for_each(|v| v.pre_physics(&ctx))?;
+            } else {
+                self.vehicles
+                    .iter_mut()
+                    .try_for_each(|v| v.pre_physics(&ctx))?;
             }
         }
         for v in &self.vehicles {
@@ -206,16 +224,18 @@ impl Simulation {
             t_s: self.step_index as f64 * self.dt_s,
             dt_s: self.dt_s,
             step: self.step_index,
-            couple_every: self.pads.as_ref().map_or(1, |p| p.every_steps),
+            couple_every,
         };
-        let vehicles = &mut self.vehicles;
-        match (&self.pool, parallel) {
-            (Some(pool), true) => pool.install(|| {
-                vehicles
-                    .par_iter_mut()
-                    .try_for_each(|v| v.post_physics(&ctx))
-            }),
-            _ => vehicles.iter_mut().try_for_each(|v| v.post_physics(&ctx)),
+        if parallel {
+            let chunk = self.vehicles.len().div_ceil(rayon::current_num_threads());
+            self.vehicles
+                .par_iter_mut()
+                .with_min_len(chunk)
+                .try_for_each(|v| v.post_physics(&ctx))
+        } else {
+            self.vehicles
+                .iter_mut()
+                .try_for_each(|v| v.post_physics(&ctx))
         }
     }
 
