@@ -289,8 +289,12 @@ impl Model {
         Ok(())
     }
 
-    /// Total mass of the links that are not the fixed root, kg.
+    /// Total mass of the links that move, kg: every link of a free flyer, all but the fixed
+    /// root of a bench.
     pub fn moving_mass_kg(&self) -> f64 {
+        if let VehicleKind::Multirotor { .. } = self.kind {
+            return self.robot.links.iter().map(|l| l.inertial.mass.value).sum();
+        }
         let children: Vec<&str> = self
             .robot
             .joints

@@ -64,6 +64,7 @@ pub fn fit(points: &[(f64, f64)], radius_m: f64) -> Option<Fit> {
         iterations = it + 1;
         let (jtj, jte) = normal(ca, cb);
         let mut accepted = false;
+        let mut converged = false;
         for _ in 0..30 {
             let mut a = jtj;
             a[(0, 0)] *= 1.0 + mu;
@@ -85,14 +86,13 @@ pub fn fit(points: &[(f64, f64)], radius_m: f64) -> Option<Fit> {
                 cost = c;
                 mu = (mu / 3.0).max(1e-12);
                 accepted = true;
-                if rel < 1e-14 {
-                    break;
-                }
+                // Converged when a step no longer lowers the cost measurably.
+                converged = rel < 1e-12;
                 break;
             }
             mu *= 4.0;
         }
-        if !accepted {
+        if !accepted || converged {
             break;
         }
     }
@@ -171,5 +171,7 @@ mod tests {
             "{f:?}"
         );
         assert!(f.rms_residual < 1e-9);
+        // Levenberg–Marquardt stops once converged, well before its iteration cap.
+        assert!(f.iterations < 100, "{} iterations", f.iterations);
     }
 }

@@ -318,7 +318,7 @@ pub fn report(v: &Vehicle) -> SizingReport {
     }
 }
 
-/// Endurance against battery capacity for the plot: (C_0 [Ah], t_f [min]) at W = W_0 + χ·V_0·C_0.
+/// Endurance against battery capacity for the plot: (C_0 in Ah, t_f in min) at W = W_0 + χ·V_0·C_0.
 pub fn endurance_curve(v: &Vehicle, from_ah: f64, to_ah: f64, step_ah: f64) -> Vec<(f64, f64)> {
     let (Some(w0), Some(chi), Some(v0)) = (
         v.empty_weight_n(),

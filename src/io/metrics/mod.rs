@@ -1,5 +1,5 @@
 //! `metrics.json`: the world's (steps, timing, vehicles, contacts, fleet totals) and each
-//! vehicle's, with the keys of its type ([`bench`], [`multirotor`]); accumulated every step.
+//! vehicle's, with the keys of its type ([`mod@bench`], [`mod@multirotor`]); accumulated every step.
 
 pub mod bench;
 pub mod multirotor;

@@ -4,7 +4,7 @@
 //!
 //! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
 
-use super::rotors::{RotorSample, Rotors, v3};
+use super::rotors::{RotorSample, Rotors, hub_centroid, v3};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
 use crate::config::model::{Model, VehicleKind};
@@ -248,18 +248,7 @@ impl Bench {
         let vz = beam.linvel().z as f64;
         self.rotors
             .sense(ctx.bodies, ctx.scene, &mut self.sample.rotors);
-        let mut mid = [0.0; 3];
-        for r in &self.sample.rotors {
-            for k in 0..3 {
-                mid[k] += r.hub_world_m[k];
-            }
-        }
-        let n = self.sample.rotors.len() as f64;
-        let mid = Vector::new(
-            (mid[0] / n) as Real,
-            (mid[1] / n) as Real,
-            (mid[2] / n) as Real,
-        );
+        let mid = hub_centroid(&self.sample.rotors);
         let z = ctx
             .scene
             .cast_ray_m(mid, -Vector::Z, self.rotors.cutoff_m)

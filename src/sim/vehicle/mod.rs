@@ -178,7 +178,30 @@ pub(crate) fn estimator(
     Ok(Some(CurrentEstimator::new(est, nominal, arm_m)))
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pitch_is_right_at_any_heading() {
+        for yaw in [0.0, std::f32::consts::FRAC_PI_2, 2.5, -1.0] {
+            for pitch in [-0.3f32, 0.0, 0.1, 0.4] {
+                // Z-Y-X: yaw about z, then pitch about the new y.
+                let rot = Rotation::from_rotation_z(yaw) * Rotation::from_rotation_y(pitch);
+                let got = pitch_of(&rot);
+                assert!(
+                    (got - f64::from(pitch)).abs() < 1e-6,
+                    "yaw {yaw}: pitch {pitch} read as {got}"
+                );
+            }
+        }
+    }
+}
+
 /// One vehicle of a simulation.
+// The variants are stored by value in the simulation's Vec, one per vehicle: boxing them would
+// add a pointer chase to every stage of every step.
+#[allow(clippy::large_enum_variant)]
 pub enum Vehicle {
     /// Paper 000's 2-DOF bench.
     Bench(Bench),

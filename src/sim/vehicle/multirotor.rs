@@ -6,7 +6,7 @@
 //! never-charged twin, for the endurance without charging).
 
 use super::insert::{BodyInfo, Inserted};
-use super::rotors::{RotorSample, Rotors, v3};
+use super::rotors::{RotorSample, Rotors, hub_centroid, v3};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::Feedback;
 use crate::config::model::VehicleKind;
@@ -325,20 +325,11 @@ impl Multirotor {
             .map_or(self.rotors.cutoff_m, |e| e.ceiling_m());
         let [heights, _, _] = &mut self.scratch;
         let mut in_ge = true;
-        let mut mid = [0.0; 3];
         for (h, rs) in heights.iter_mut().zip(&self.sample.rotors) {
             *h = rs.height_m;
             in_ge &= rs.surface_hit && rs.height_m < ceiling;
-            for k in 0..3 {
-                mid[k] += rs.hub_world_m[k];
-            }
         }
-        let n = self.sample.rotors.len() as f64;
-        let mid = Vector::new(
-            (mid[0] / n) as Real,
-            (mid[1] / n) as Real,
-            (mid[2] / n) as Real,
-        );
+        let mid = hub_centroid(&self.sample.rotors);
         let height = ctx
             .scene
             .cast_ray_m(mid, -Vector::Z, self.rotors.cutoff_m)
@@ -450,11 +441,8 @@ impl Multirotor {
         let mut fb_estimate = false;
         if on_estimate && in_ge_est {
             // The surface under the hub centroid, from the map: the estimate is a height above it.
-            let n = s.rotors.len() as f64;
-            let (cx, cy) = s.rotors.iter().fold((0.0, 0.0), |a, r| {
-                (a.0 + r.hub_world_m[0] / n, a.1 + r.hub_world_m[1] / n)
-            });
-            let elevation = ctx.scene.elevation_m(cx as Real, cy as Real);
+            let c = hub_centroid(&s.rotors);
+            let elevation = ctx.scene.elevation_m(c.x, c.y);
             let h = &mut self.filter;
             if !h.active {
                 *h = HeightFilter {

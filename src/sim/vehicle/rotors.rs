@@ -71,6 +71,23 @@ pub(crate) struct Rotors {
     pub(crate) cutoff_m: f64,
 }
 
+/// The centroid of the rotor hubs in the world.
+pub(crate) fn hub_centroid(samples: &[RotorSample]) -> Vector {
+    let n = samples.len().max(1) as f64;
+    let sum = samples.iter().fold([0.0; 3], |a, r| {
+        [
+            a[0] + r.hub_world_m[0],
+            a[1] + r.hub_world_m[1],
+            a[2] + r.hub_world_m[2],
+        ]
+    });
+    Vector::new(
+        (sum[0] / n) as Real,
+        (sum[1] / n) as Real,
+        (sum[2] / n) as Real,
+    )
+}
+
 pub(crate) fn v3(a: Vector) -> [f64; 3] {
     [a.x as f64, a.y as f64, a.z as f64]
 }
