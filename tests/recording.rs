@@ -77,3 +77,35 @@ fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
         assert!(counts.contains_key(e), "{e} missing: {counts:?}");
     }
 }
+
+#[test]
+fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
+    let world = common::load(
+        "swarm_hover.toml",
+        &[
+            ("duration_s", "0.2"),
+            ("vehicle.quad.count", "3"),
+            ("output.record_decimation", "20"),
+        ],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("fleet.rrd");
+    let opts = RunOptions {
+        record: Some(rrd.clone()),
+        ..Default::default()
+    };
+    run(&world, &opts).unwrap();
+    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    let logged = 200 / 20 + 1;
+    for q in ["quad1", "quad2", "quad3"] {
+        for e in [
+            format!("/world/{q}/base"),
+            format!("/world/{q}/thrust/rotor4"),
+            format!("/signals/{q}/z_m"),
+            format!("/signals/{q}/roll_rad"),
+        ] {
+            assert_eq!(counts.get(&e).copied(), Some(logged), "{e}: {counts:?}");
+        }
+    }
+    assert!(!counts.contains_key("/world/quad4/base"));
+}

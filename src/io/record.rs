@@ -151,9 +151,14 @@ fn log_vehicle_static(
     if estimator {
         heights.extend(per_rotor(" estimated"));
     }
+    let pitch_names: &[&str] = if v.as_bench().is_some() {
+        &["pitch", "pitch_ref", "pitch_est"]
+    } else {
+        &["pitch", "pitch_est"]
+    };
     let mut series: Vec<(&str, Vec<String>)> = vec![
         ("z_m", with_est(&["z", "z_ref", "z_est"])),
-        ("pitch_rad", with_est(&["pitch", "pitch_ref", "pitch_est"])),
+        ("pitch_rad", with_est(pitch_names)),
         ("current_a", currents),
         ("thrust_n", per_rotor("")),
         ("ge_factor", per_rotor("")),
@@ -322,7 +327,7 @@ fn log_vehicle(
             )?;
             rec.log(
                 sig("pitch_rad"),
-                &rerun::Scalars::new([s.rpy_rad[1], 0.0, s.pitch_est_rad].into_iter().take(k)),
+                &rerun::Scalars::new([s.rpy_rad[1], s.pitch_est_rad].into_iter().take(k - 1)),
             )?;
             rec.log(
                 sig("roll_rad"),
