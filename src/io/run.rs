@@ -196,30 +196,7 @@ pub fn run_simulation(
         .zip(&accs)
         .map(|(v, a)| (v.name().to_string(), a.finish()))
         .collect();
-    let steps = sim.steps() - first;
-    let sps = if wall > 0.0 { steps as f64 / wall } else { 0.0 };
-    let mut fleet = FleetTotals::default();
-    for (_, m) in &vehicles {
-        if let VehicleMetrics::Multirotor(q) = m {
-            fleet.energy_drawn_j += q.energy_drawn_j;
-        }
-        fleet.energy_received_j += m.energy_received_total_j().unwrap_or(0.0);
-        fleet.vehicles_finite += usize::from(!m.nonfinite_seen());
-    }
-    let metrics = WorldMetrics {
-        completed: error.is_none(),
-        error: error.as_ref().map(|e| e.to_string()),
-        steps: sim.steps(),
-        dt_s: sim.dt_s(),
-        sim_time_s: sim.time_s(),
-        wall_time_s: wall,
-        steps_per_second: sps,
-        vehicle_steps_per_second: sps * vehicles.len() as f64,
-        vehicles: vehicles.iter().map(|(n, _)| n.clone()).collect(),
-        collisions: sim.contacts(),
-        nonfinite_seen: vehicles.iter().any(|(_, m)| m.nonfinite_seen()),
-        fleet,
-    };
+    let metrics = world_metrics(sim, &vehicles, error.as_ref(), wall, sim.steps() - first);
     if let Some(dir) = &opts.out_dir {
         metrics.write(&dir.join("metrics.json"))?;
         for (name, m) in &vehicles {
@@ -231,6 +208,43 @@ pub fn run_simulation(
         vehicles,
         error,
     })
+}
+
+/// The world's metrics at the end of a run of `steps` steps in `wall_s` seconds.
+fn world_metrics(
+    sim: &Simulation,
+    vehicles: &[(String, VehicleMetrics)],
+    error: Option<&Error>,
+    wall_s: f64,
+    steps: u64,
+) -> WorldMetrics {
+    let sps = if wall_s > 0.0 {
+        steps as f64 / wall_s
+    } else {
+        0.0
+    };
+    let mut fleet = FleetTotals::default();
+    for (_, m) in vehicles {
+        if let VehicleMetrics::Multirotor(q) = m {
+            fleet.energy_drawn_j += q.energy_drawn_j;
+        }
+        fleet.energy_received_j += m.energy_received_total_j().unwrap_or(0.0);
+        fleet.vehicles_finite += usize::from(!m.nonfinite_seen());
+    }
+    WorldMetrics {
+        completed: error.is_none(),
+        error: error.map(|e| e.to_string()),
+        steps: sim.steps(),
+        dt_s: sim.dt_s(),
+        sim_time_s: sim.time_s(),
+        wall_time_s: wall_s,
+        steps_per_second: sps,
+        vehicle_steps_per_second: sps * vehicles.len() as f64,
+        vehicles: vehicles.iter().map(|(n, _)| n.clone()).collect(),
+        collisions: sim.contacts(),
+        nonfinite_seen: vehicles.iter().any(|(_, m)| m.nonfinite_seen()),
+        fleet,
+    }
 }
 
 fn progress_bar(on: bool, total: u64) -> indicatif::ProgressBar {

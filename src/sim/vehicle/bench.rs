@@ -127,19 +127,7 @@ impl Bench {
         let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
             inserted.body_of(model, l)
         })?;
-        // Half the rotor spacing, from the URDF (the distance of the rotor hubs from the pivot).
-        let beam_pose = *physics.bodies[beam].position();
-        let arm_m = rotors
-            .rotors
-            .iter()
-            .map(|r| {
-                let hub = physics.bodies[r.body]
-                    .position()
-                    .transform_point(r.hub_local);
-                (beam_pose.inverse_transform_point(hub)).x.abs() as f64
-            })
-            .sum::<f64>()
-            / rotors.len() as f64;
+        let arm_m = arm_of(&physics.bodies, beam, &rotors);
         let g = world.spec.gravity_m_s2;
         let controller = BenchController::new(
             &spec.control.bench(),
@@ -407,4 +395,19 @@ impl Bench {
             [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
         )
     }
+}
+
+/// Half the rotor spacing, from the URDF: the mean distance of the rotor hubs from the pivot
+/// along the beam, m.
+fn arm_of(bodies: &RigidBodySet, beam: RigidBodyHandle, rotors: &Rotors) -> f64 {
+    let beam_pose = *bodies[beam].position();
+    rotors
+        .rotors
+        .iter()
+        .map(|r| {
+            let hub = bodies[r.body].position().transform_point(r.hub_local);
+            (beam_pose.inverse_transform_point(hub)).x.abs() as f64
+        })
+        .sum::<f64>()
+        / rotors.len() as f64
 }

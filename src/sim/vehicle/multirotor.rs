@@ -141,108 +141,64 @@ impl Multirotor {
         let VehicleKind::Multirotor {
             body_link,
             nominal_mass_kg,
-            nominal_inertia_kg_m2,
             esc_efficiency,
             avionics_power_w,
+            ..
         } = &model.kind
         else {
             unreachable!("Multirotor::build is called for multirotor models")
         };
-        let model_err = |field: &str, m: &str| Error::invalid(&model.sidecar_path, field, m);
         let body = inserted.body_of(model, body_link)?;
         let start = spec.start.position_m.ok_or_else(|| {
             world.invalid_vehicle(entry.entry_index, "start.position_m", "missing")
         })?;
         let yaw0 = spec.start.yaw_rad.unwrap_or(0.0);
-        {
-            let b = &mut physics.bodies[body];
-            b.set_position(
-                Pose::new(
-                    Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
-                    Vector::new(0.0, 0.0, yaw0 as Real),
-                ),
-                true,
-            );
-        }
+        physics.bodies[body].set_position(
+            Pose::new(
+                Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
+                Vector::new(0.0, 0.0, yaw0 as Real),
+            ),
+            true,
+        );
         let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
             inserted.body_of(model, l)
         })?;
-        let com = physics.bodies[body].local_center_of_mass();
-        let hubs: Vec<[f64; 3]> = rotors
-            .rotors
-            .iter()
-            .map(|r| v3(r.hub_local - com))
-            .collect();
-        let spins: Vec<f64> = rotors.rotors.iter().map(|r| r.spin).collect();
-        let p0 = &rotors.rotors[0].propeller;
-        let controller = MultirotorController::new(
-            spec.control.multirotor(),
-            *nominal_mass_kg,
-            *nominal_inertia_kg_m2,
-            world.spec.gravity_m_s2,
-            &hubs,
-            &spins,
-            p0.c_q / p0.c_f,
-        )
-        .ok_or_else(|| {
-            model_err(
-                "rotor",
-                "the rotors cannot produce thrust, roll and pitch torque independently",
-            )
-        })?;
-        let n = hubs.len() as f64;
-        let centroid = hubs.iter().fold([0.0; 3], |a, h| {
-            [a[0] + h[0] / n, a[1] + h[1] / n, a[2] + h[2] / n]
-        });
-        let xy: Vec<[f64; 2]> = hubs
-            .iter()
-            .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
-            .collect();
-        let plane =
-            PlaneFit::new(&xy).ok_or_else(|| model_err("rotor", "rotor hubs are collinear"))?;
-        let battery = spec.battery.map(|b| {
-            let law = DischargeLaw::lipo(b.cells_series, b.temperature_c);
-            let v0 = b
-                .nominal_voltage_v
-                .unwrap_or(3.7 * f64::from(b.cells_series));
-            let mut pack = Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
-            pack.charge_efficiency = b.charge_efficiency;
-            pack.soc_ceiling = b.soc_ceiling;
-            (pack.clone(), pack)
-        });
-        // The arm for the estimator's two-rotor formula is unused here (the plane fit takes
-        // over); pass the mean hub distance.
-        let arm_m = xy.iter().map(|h| h[0].hypot(h[1])).sum::<f64>() / n;
-        let estimator = super::estimator(world, entry, &rotors, arm_m)?;
-        let rn = rotors.len();
+        let layout = Layout::new(
+            world,
+            entry,
+            &rotors,
+            physics.bodies[body].local_center_of_mass(),
+        )?;
+        let estimator = super::estimator(world, entry, &rotors, layout.arm_m)?;
+        let n = rotors.len();
         Ok(Self {
             name: entry.name.clone(),
             bodies: inserted.bodies,
             body,
             rotors,
-            controller,
-            plane,
+            controller: layout.controller,
+            plane: layout.plane,
             trajectory: spec.trajectory.as_ref().map(Trajectory::new),
             setpoint: MultirotorSetpoint {
                 position_m: start,
                 yaw_rad: yaw0,
             },
             hold: spec.trajectory.is_none(),
-            battery,
+            battery: spec.battery.as_ref().map(batteries),
             esc_efficiency: *esc_efficiency,
             avionics_power_w: *avionics_power_w,
             filter: HeightFilter::default(),
-            hub_centroid_z_m: centroid[2] + com.z as f64,
+            hub_centroid_z_m: layout.hub_centroid_z_m,
             estimator,
             feedback: spec.control.feedback,
             estimate_feedback_from_s: spec.control.estimate_feedback_from_s,
             control_every: super::control_every(spec, world.spec.dt_s),
-            hover_share_n: nominal_mass_kg * world.spec.gravity_m_s2 / n,
-            scratch: [vec![0.0; rn], vec![0.0; rn], vec![0.0; rn]],
+            hover_share_n: nominal_mass_kg * world.spec.gravity_m_s2 / n as f64,
+            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             mount,
             mode: Mode::BuiltIn,
             sample: MultirotorSample {
-                rotors: vec![RotorSample::default(); rn],
+                rotors: vec![RotorSample::default(); n],
                 ..Default::default()
             },
         })
@@ -502,4 +458,79 @@ impl Multirotor {
             [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
         )
     }
+}
+
+/// What the rotors' layout gives a multirotor: its controller with the allocation, the plane
+/// fit, the hub centroid's height in the body frame and the mean hub distance.
+struct Layout {
+    controller: MultirotorController,
+    plane: PlaneFit,
+    hub_centroid_z_m: f64,
+    arm_m: f64,
+}
+
+impl Layout {
+    fn new(world: &World, entry: &VehicleEntry, rotors: &Rotors, com: Vector) -> Result<Self> {
+        let model = &entry.model;
+        let VehicleKind::Multirotor {
+            nominal_mass_kg,
+            nominal_inertia_kg_m2,
+            ..
+        } = &model.kind
+        else {
+            unreachable!("Layout::new is called for multirotor models")
+        };
+        let model_err = |field: &str, m: &str| Error::invalid(&model.sidecar_path, field, m);
+        let hubs: Vec<[f64; 3]> = rotors
+            .rotors
+            .iter()
+            .map(|r| v3(r.hub_local - com))
+            .collect();
+        let spins: Vec<f64> = rotors.rotors.iter().map(|r| r.spin).collect();
+        let p0 = &rotors.rotors[0].propeller;
+        let controller = MultirotorController::new(
+            entry.spec.control.multirotor(),
+            *nominal_mass_kg,
+            *nominal_inertia_kg_m2,
+            world.spec.gravity_m_s2,
+            &hubs,
+            &spins,
+            p0.c_q / p0.c_f,
+        )
+        .ok_or_else(|| {
+            model_err(
+                "rotor",
+                "the rotors cannot produce thrust, roll and pitch torque independently",
+            )
+        })?;
+        let n = hubs.len() as f64;
+        let centroid = hubs.iter().fold([0.0; 3], |a, h| {
+            [a[0] + h[0] / n, a[1] + h[1] / n, a[2] + h[2] / n]
+        });
+        let xy: Vec<[f64; 2]> = hubs
+            .iter()
+            .map(|h| [h[0] - centroid[0], h[1] - centroid[1]])
+            .collect();
+        let plane =
+            PlaneFit::new(&xy).ok_or_else(|| model_err("rotor", "rotor hubs are collinear"))?;
+        Ok(Self {
+            controller,
+            plane,
+            hub_centroid_z_m: centroid[2] + com.z as f64,
+            // The estimator's two-rotor formula is unused here (the plane fit takes over).
+            arm_m: xy.iter().map(|h| h[0].hypot(h[1])).sum::<f64>() / n,
+        })
+    }
+}
+
+/// The pack of `[vehicle.battery]` and its never-charged twin.
+fn batteries(b: &crate::config::entry::BatteryWorldSpec) -> (Battery, Battery) {
+    let law = DischargeLaw::lipo(b.cells_series, b.temperature_c);
+    let v0 = b
+        .nominal_voltage_v
+        .unwrap_or(3.7 * f64::from(b.cells_series));
+    let mut pack = Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
+    pack.charge_efficiency = b.charge_efficiency;
+    pack.soc_ceiling = b.soc_ceiling;
+    (pack.clone(), pack)
 }
