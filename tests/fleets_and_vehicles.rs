@@ -199,6 +199,10 @@ fn multirotor_metrics_score_the_noisy_estimate_and_carry_no_bench_key() {
     }
     // Six rotors in the CSV, and a consistent first row: thrust and factor at t = 0.
     let csv = std::fs::read_to_string(dir.path().join("hex/timeseries.csv")).unwrap();
+    assert!(
+        !csv.to_lowercase().contains("nan") && !csv.contains("inf"),
+        "a non-finite value in the CSV"
+    );
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert!(header.contains(&"rotor6_current_meas_a") && !header.contains(&"rotor7_height_m"));
     let first: Vec<f64> = csv
@@ -211,4 +215,6 @@ fn multirotor_metrics_score_the_noisy_estimate_and_carry_no_bench_key() {
     let at = |c: &str| first[header.iter().position(|h| *h == c).unwrap()];
     assert!((at("rotor1_thrust_n") - 2.7325 * 9.81 / 6.0).abs() < 0.01);
     assert_eq!(at("rotor1_ge_factor"), 1.0);
+    // At t = 0 the pack delivers the hover draw at its nominal 14.8 V.
+    assert!((at("battery_current_a") / (at("p_draw_w") / 14.8) - 1.0).abs() < 1e-5);
 }

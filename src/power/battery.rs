@@ -98,8 +98,14 @@ impl Battery {
         }
     }
 
-    /// Advances by `dt_s` at net power `power_w` (W, > 0 discharging, < 0 charging).
+    /// Advances by `dt_s` at net power `power_w` (W, > 0 discharging, < 0 charging). A step of
+    /// no time (the first sample of a run) changes nothing and reports the current the power
+    /// takes at the nominal voltage.
     pub fn step(&mut self, power_w: f64, dt_s: f64) {
+        if dt_s.is_nan() || dt_s <= 0.0 {
+            self.last_current_a = power_w / self.nominal_voltage_v;
+            return;
+        }
         let dt_h = dt_s / 3600.0;
         let before = self.discharged_ah;
         if power_w > 0.0 {

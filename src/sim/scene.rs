@@ -34,6 +34,8 @@ pub(crate) struct StaticShape {
     shape: SharedShape,
     pose: Pose,
     aabb: Aabb,
+    /// An unrotated box: its AABB is the shape, and the AABB's ray cast is exact.
+    aabb_exact: bool,
 }
 
 /// The static scene.
@@ -140,11 +142,13 @@ impl Scene {
                 .user_data(STATIC_TAG | index),
         );
         let aabb = shape.compute_aabb(&pose);
+        let aabb_exact = shape.as_cuboid().is_some() && pose.rotation == Rotation::IDENTITY;
         self.shapes.push(StaticShape {
             name,
             shape,
             pose,
             aabb,
+            aabb_exact,
         });
     }
 
@@ -155,7 +159,12 @@ impl Scene {
         let mut best = max_m as Real;
         let mut hit = false;
         for s in &self.shapes {
-            if s.aabb.cast_local_ray(&ray, best, true).is_none() {
+            let Some(toi_box) = s.aabb.cast_local_ray(&ray, best, true) else {
+                continue;
+            };
+            if s.aabb_exact {
+                best = toi_box;
+                hit = true;
                 continue;
             }
             if let Some(toi) = s.shape.cast_ray(&s.pose, &ray, best, true)

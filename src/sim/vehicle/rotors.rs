@@ -186,7 +186,6 @@ impl Rotors {
         for (i, (r, s)) in self.rotors.iter_mut().zip(samples.iter_mut()).enumerate() {
             if let Some(f) = prescribed {
                 s.thrust_n = f.get(i).copied().unwrap_or(0.0);
-                s.ge_factor = 1.0;
                 continue;
             }
             r.motor.step(s.omega_ref_rad_s, dt_s);
@@ -199,8 +198,8 @@ impl Rotors {
                     value: w,
                 });
             }
-            let h = s.surface_hit.then_some(s.height_m);
-            s.ge_factor = r.ground_effect.factor(h, r.propeller.radius_m);
+            // The factor of the heights sensed after the last physics step (`sense`): the state
+            // the thrust acts from.
             s.thrust_n = s.ge_factor * r.propeller.c_f * w * w.abs();
             s.omega_rad_s = w;
             s.current_a = r.motor.state.current_a;
@@ -208,23 +207,36 @@ impl Rotors {
         Ok(())
     }
 
-    /// Applies each rotor's thrust at its hub and (unless `no_reaction`) its reaction torque.
+    /// Applies each rotor's thrust at its hub and (unless `no_reaction`) its reaction torque:
+    /// summed per body (force, and torque about the body's centre of mass), one call each.
     pub(crate) fn apply(
         &self,
         bodies: &mut RigidBodySet,
         samples: &[RotorSample],
         no_reaction: bool,
     ) {
-        for (r, s) in self.rotors.iter().zip(samples) {
-            let w = r.motor.state.omega_rad_s;
-            let body = &mut bodies[r.body];
-            let axis = body.rotation() * r.axis_local;
-            let hub = body.position().transform_point(r.hub_local);
-            body.add_force_at_point(axis * s.thrust_n as Real, hub, true);
-            if !no_reaction {
-                let reaction = -r.spin * r.propeller.c_q * w * w.abs();
-                body.add_torque(axis * reaction as Real, true);
+        let mut k = 0;
+        while k < self.rotors.len() {
+            let handle = self.rotors[k].body;
+            let body = &mut bodies[handle];
+            let com = body.center_of_mass();
+            let rot = *body.rotation();
+            let (mut force, mut torque) = (Vector::ZERO, Vector::ZERO);
+            while k < self.rotors.len() && self.rotors[k].body == handle {
+                let (r, s) = (&self.rotors[k], &samples[k]);
+                let axis = rot * r.axis_local;
+                let hub = body.position().transform_point(r.hub_local);
+                let f = axis * s.thrust_n as Real;
+                force += f;
+                torque += (hub - com).cross(f);
+                if !no_reaction {
+                    let w = r.motor.state.omega_rad_s;
+                    torque += axis * (-r.spin * r.propeller.c_q * w * w.abs()) as Real;
+                }
+                k += 1;
             }
+            body.add_force(force, true);
+            body.add_torque(torque, true);
         }
     }
 
