@@ -211,12 +211,34 @@ impl Simulation {
                     .try_for_each(|v| v.pre_physics(&ctx))?;
             }
         }
-        for v in &self.vehicles {
-            v.apply(&mut self.physics.bodies);
-        }
         self.step_index += 1;
         self.contacts.set_time(self.time_s());
-        self.physics.step_with_events(&(), &self.contacts);
+        let (vehicles, physics, contacts) = (&self.vehicles, &mut self.physics, &self.contacts);
+        let mut serial = move || {
+            for v in vehicles {
+                v.apply(&mut physics.bodies);
+            }
+            physics.step_with_events(&(), contacts);
+        };
+        if parallel {
+            // The physics step is serial. A worker that steals the second half of this join
+            // spins until it is done, so it is awake for the stages after it: waking a sleeping
+            // rayon worker costs more on this machine than the stages save.
+            let done = std::sync::atomic::AtomicBool::new(false);
+            rayon::join(
+                || {
+                    serial();
+                    done.store(true, std::sync::atomic::Ordering::Release);
+                },
+                || {
+                    while !done.load(std::sync::atomic::Ordering::Acquire) {
+                        std::hint::spin_loop();
+                    }
+                },
+            );
+        } else {
+            serial();
+        }
         let ctx = StepCtx {
             bodies: &self.physics.bodies,
             scene: &self.scene,
