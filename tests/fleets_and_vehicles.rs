@@ -218,3 +218,38 @@ fn multirotor_metrics_score_the_noisy_estimate_and_carry_no_bench_key() {
     // At t = 0 the pack delivers the hover draw at its nominal 14.8 V.
     assert!((at("battery_current_a") / (at("p_draw_w") / 14.8) - 1.0).abs() < 1e-5);
 }
+
+#[test]
+fn landing_on_a_pad_is_a_contact_not_a_divergence() {
+    let world = common::load("quad_hover_pad.toml", &[("duration_s", "12.0")]);
+    let mut sim = Simulation::new(&world).unwrap();
+    while sim.time_s() < 2.0 {
+        sim.step().unwrap();
+    }
+    // Down onto the pad's slab (top at 0.03 m): the setpoint is below the surface.
+    sim.set_multirotor_setpoint(
+        "quad",
+        dronecoil::sim::MultirotorSetpoint {
+            position_m: [0.0, 0.0, 0.0],
+            yaw_rad: 0.0,
+        },
+    )
+    .unwrap();
+    while sim.time_s() < 12.0 {
+        sim.step().unwrap();
+    }
+    let s = common::multirotor(&sim, "quad");
+    // It rests on the slab: the collision box's bottom (1.5 cm under the origin) on its top.
+    assert!(
+        (s.position_m[2] - 0.045).abs() < 0.01,
+        "resting at z = {}",
+        s.position_m[2]
+    );
+    let c = sim.contacts();
+    assert!(
+        c.iter()
+            .any(|c| (c.a == "quad" || c.b == "quad") && (c.a == "pad_slab" || c.b == "pad_slab")),
+        "{c:?}"
+    );
+    assert!(c.iter().all(|c| c.impulse_n_s.is_finite()));
+}

@@ -11,7 +11,9 @@
 //!   z_est), `pitch_rad`, `roll_rad` (multirotor), `position_error_m` (multirotor), and per
 //!   quantity one line per rotor: `current_a` (true and measured), `thrust_n`, `ge_factor`,
 //!   `rotor_height_m`, `omega_rad_s`; with a receiver `coupling_k`, `efficiency`, `power_w`;
-//!   with a battery `battery`, `power_draw_w`.
+//!   with a battery `battery`, `power_draw_w`;
+//! - `events/contacts` — a text entry for each contact episode that involves a vehicle, when it
+//!   starts (the impulse is in `metrics.json`).
 //!
 //! rerun uses its own glam; everything crosses here as plain `f32` arrays.
 
@@ -36,6 +38,7 @@ pub struct Recorder {
     path: PathBuf,
     vehicles: Vec<VehicleRec>,
     scratch: Vec<f64>,
+    contacts_logged: usize,
 }
 
 fn rec_err(path: &Path, e: impl std::fmt::Display) -> Error {
@@ -259,6 +262,7 @@ impl Recorder {
             path: path.to_path_buf(),
             vehicles,
             scratch: Vec::with_capacity(64),
+            contacts_logged: 0,
         })
     }
 
@@ -268,6 +272,20 @@ impl Recorder {
         for (v, vr) in sim.vehicles().iter().zip(&self.vehicles) {
             log_vehicle(&self.rec, sim, v, vr, &mut self.scratch)
                 .map_err(|e| rec_err(&self.path, e))?;
+        }
+        // Contact episodes that started since the last log, as text events.
+        if sim.contact_count() > self.contacts_logged {
+            let events = sim.contacts();
+            for c in &events[self.contacts_logged..] {
+                self.rec
+                    .log(
+                        "events/contacts",
+                        &rerun::TextLog::new(format!("t = {:.3} s: {} ↔ {}", c.t_s, c.a, c.b))
+                            .with_level(rerun::TextLogLevel::WARN),
+                    )
+                    .map_err(|e| rec_err(&self.path, e))?;
+            }
+            self.contacts_logged = events.len();
         }
         Ok(())
     }
