@@ -253,3 +253,28 @@ fn landing_on_a_pad_is_a_contact_not_a_divergence() {
     );
     assert!(c.iter().all(|c| c.impulse_n_s.is_finite()));
 }
+
+#[test]
+fn two_threads_and_three_fly_the_fleet_exactly_as_one() {
+    let world = hover_fleet(16, 1.0);
+    let mut sims: Vec<Simulation> = [1, 2, 3]
+        .iter()
+        .map(|&t| {
+            let mut s = Simulation::new(&world).unwrap();
+            s.set_threads(t).unwrap();
+            s
+        })
+        .collect();
+    for _ in 0..500 {
+        for s in &mut sims {
+            s.step().unwrap();
+        }
+    }
+    for k in 1..=16 {
+        let name = format!("quad{k}");
+        let a = common::multirotor(&sims[0], &name);
+        for s in &sims[1..] {
+            assert_eq!(a, common::multirotor(s, &name), "{name}");
+        }
+    }
+}

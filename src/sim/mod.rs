@@ -15,6 +15,7 @@
 
 pub mod contacts;
 mod scene;
+mod team;
 pub mod vehicle;
 
 pub use contacts::ContactEvent;
@@ -65,8 +66,18 @@ pub struct Simulation {
     dt_s: f64,
     step_index: u64,
     contacts: contacts::Contacts,
-    pool: Option<rayon::ThreadPool>,
+    parallel: Parallel,
     world_path: PathBuf,
+}
+
+/// How the per-vehicle stages share the cores.
+enum Parallel {
+    /// On the caller's thread.
+    Off,
+    /// Two threads: the caller's and a spinning helper ([`team::Team`]).
+    Team(team::Team),
+    /// More threads: a rayon pool (its workers sleep between stages).
+    Pool(rayon::ThreadPool),
 }
 
 impl Simulation {
@@ -106,7 +117,7 @@ impl Simulation {
             dt_s: world.spec.dt_s,
             step_index: 0,
             contacts: contacts::Contacts::default(),
-            pool: None,
+            parallel: Parallel::Off,
             world_path: world.path.clone(),
         };
         sim.start();
@@ -152,17 +163,24 @@ impl Simulation {
     }
 
     /// Runs the per-vehicle stages on `threads` threads when there are enough vehicles to share
-    /// (0: every core; 1: on the caller's thread, the default).
+    /// (0: every core; 1: on the caller's thread, the default). Two threads are the caller's and
+    /// a helper that spins between stages; more use a rayon pool.
     pub fn set_threads(&mut self, threads: usize) -> Result<()> {
-        self.pool = if threads == 1 {
-            None
+        let threads = if threads == 0 {
+            std::thread::available_parallelism().map_or(1, |n| n.get())
         } else {
-            Some(
+            threads
+        };
+        let err = |e: String| Error::invalid(&self.world_path, "threads", e);
+        self.parallel = match threads {
+            1 => Parallel::Off,
+            2 => Parallel::Team(team::Team::new().map_err(|e| err(e.to_string()))?),
+            n => Parallel::Pool(
                 rayon::ThreadPoolBuilder::new()
-                    .num_threads(threads)
+                    .num_threads(n)
                     .build()
-                    .map_err(|e| Error::invalid(&self.world_path, "threads", e.to_string()))?,
-            )
+                    .map_err(|e| err(e.to_string()))?,
+            ),
         };
         Ok(())
     }
@@ -171,22 +189,18 @@ impl Simulation {
     /// when detected and an [`Error::Diverged`] names the time, the vehicle, the body and the
     /// quantity.
     pub fn step(&mut self) -> Result<()> {
-        // With a pool the whole step runs on it — the serial rapier step on one worker, the
-        // per-vehicle stages on all — so no thread outside the pool competes for the cores.
-        match self.pool.take() {
-            Some(pool) if self.vehicles.len() >= PARALLEL_MIN_VEHICLES => {
-                let r = pool.install(|| self.step_inner(true));
-                self.pool = Some(pool);
-                r
-            }
-            pool => {
-                self.pool = pool;
-                self.step_inner(false)
-            }
-        }
+        let share = self.vehicles.len() >= PARALLEL_MIN_VEHICLES;
+        let mut parallel = std::mem::replace(&mut self.parallel, Parallel::Off);
+        let r = match &mut parallel {
+            Parallel::Pool(pool) if share => pool.install(|| self.step_inner(&mut Stages::Pool)),
+            Parallel::Team(team) if share => self.step_inner(&mut Stages::Team(team)),
+            _ => self.step_inner(&mut Stages::Serial),
+        };
+        self.parallel = parallel;
+        r
     }
 
-    fn step_inner(&mut self, parallel: bool) -> Result<()> {
+    fn step_inner(&mut self, stages: &mut Stages) -> Result<()> {
         let t_s = self.time_s();
         let couple_every = self.couple_every();
         {
@@ -199,17 +213,7 @@ impl Simulation {
                 step: self.step_index,
                 couple_every,
             };
-            if parallel {
-                let chunk = self.vehicles.len().div_ceil(rayon::current_num_threads());
-                self.vehicles
-                    .par_iter_mut()
-                    .with_min_len(chunk)
-                    .try_for_each(|v| v.pre_physics(&ctx))?;
-            } else {
-                self.vehicles
-                    .iter_mut()
-                    .try_for_each(|v| v.pre_physics(&ctx))?;
-            }
+            stages.each(&mut self.vehicles, |v| v.pre_physics(&ctx))?;
         }
         self.step_index += 1;
         self.contacts.set_time(self.time_s());
@@ -220,7 +224,7 @@ impl Simulation {
             }
             physics.step_with_events(&(), contacts);
         };
-        if parallel {
+        if matches!(stages, Stages::Pool) {
             // The physics step is serial. A worker that steals the second half of this join
             // spins until it is done, so it is awake for the stages after it: waking a sleeping
             // rayon worker costs more on this machine than the stages save.
@@ -248,17 +252,7 @@ impl Simulation {
             step: self.step_index,
             couple_every,
         };
-        if parallel {
-            let chunk = self.vehicles.len().div_ceil(rayon::current_num_threads());
-            self.vehicles
-                .par_iter_mut()
-                .with_min_len(chunk)
-                .try_for_each(|v| v.post_physics(&ctx))
-        } else {
-            self.vehicles
-                .iter_mut()
-                .try_for_each(|v| v.post_physics(&ctx))
-        }
+        stages.each(&mut self.vehicles, |v| v.post_physics(&ctx))
     }
 
     /// Simulation time, s.
@@ -480,6 +474,39 @@ impl Simulation {
     /// Steps between coupling evaluations.
     pub fn coupling_every_steps(&self) -> u64 {
         self.couple_every()
+    }
+}
+
+/// How one step runs a per-vehicle stage.
+enum Stages<'a> {
+    Serial,
+    Team(&'a mut team::Team),
+    /// Inside the pool's `install`.
+    Pool,
+}
+
+impl Stages<'_> {
+    /// Runs `f` on every vehicle; the first error (in vehicle order within each share) stops it.
+    fn each<F>(&mut self, vehicles: &mut [Vehicle], f: F) -> Result<()>
+    where
+        F: Fn(&mut Vehicle) -> Result<()> + Sync,
+    {
+        match self {
+            Stages::Serial => vehicles.iter_mut().try_for_each(&f),
+            Stages::Pool => {
+                let chunk = vehicles.len().div_ceil(rayon::current_num_threads());
+                vehicles.par_iter_mut().with_min_len(chunk).try_for_each(&f)
+            }
+            Stages::Team(team) => {
+                let (mine, theirs) = vehicles.split_at_mut(vehicles.len() / 2);
+                let (mut r_mine, mut r_theirs) = (Ok(()), Ok(()));
+                team.join(
+                    || r_theirs = theirs.iter_mut().try_for_each(&f),
+                    || r_mine = mine.iter_mut().try_for_each(&f),
+                );
+                r_mine.and(r_theirs)
+            }
+        }
     }
 }
 
