@@ -272,15 +272,20 @@ impl Bench {
             Mode::Prescribed(f) => Some(f.as_slice()),
             _ => None,
         };
-        self.rotors
-            .actuate(&mut self.sample.rotors, p, ctx.t_s, ctx.dt_s, &self.name)
+        self.rotors.actuate(
+            ctx.bodies,
+            &mut self.sample.rotors,
+            p,
+            ctx.t_s,
+            ctx.dt_s,
+            &self.name,
+        )
     }
 
     /// Thrusts and torques onto the bodies.
     pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
         super::reset_forces(bodies, &self.bodies);
-        let prescribed = matches!(self.mode, Mode::Prescribed(_));
-        self.rotors.apply(bodies, &self.sample.rotors, prescribed);
+        self.rotors.apply(bodies);
     }
 
     /// After the physics step: the divergence check, sense, and the link at its rate.

@@ -69,6 +69,8 @@ pub(crate) struct Rotors {
     sensor: CurrentSensor,
     /// Rays longer than this find no surface, m.
     pub(crate) cutoff_m: f64,
+    /// Force and torque per body from the last actuate (one entry per body with rotors).
+    wrenches: Vec<(RigidBodyHandle, Vector, Vector)>,
 }
 
 /// The centroid of the rotor hubs in the world.
@@ -129,10 +131,12 @@ impl Rotors {
                 rng: noise_stream(seed, name, &format!("current/{}", r.link)),
             });
         }
+        let wrenches = Vec::with_capacity(rotors.len());
         Ok(Self {
             rotors,
             sensor: spec.sensor,
             cutoff_m: spec.aero.cutoff_height_m,
+            wrenches,
         })
     }
 
@@ -174,9 +178,11 @@ impl Rotors {
     }
 
     /// Actuate: each motor over `dt_s` towards its reference, then the thrust at the heights
-    /// sensed. With `prescribed` thrusts the motors are bypassed (open-loop checks).
+    /// sensed and its wrench on the bodies. With `prescribed` thrusts the motors and reaction
+    /// torques are bypassed (open-loop checks).
     pub(crate) fn actuate(
         &mut self,
+        bodies: &RigidBodySet,
         samples: &mut [RotorSample],
         prescribed: Option<&[f64]>,
         t_s: f64,
@@ -204,21 +210,25 @@ impl Rotors {
             s.omega_rad_s = w;
             s.current_a = r.motor.state.current_a;
         }
+        self.compute_wrenches(bodies, samples, prescribed.is_some());
         Ok(())
     }
 
-    /// Applies each rotor's thrust at its hub and (unless `no_reaction`) its reaction torque:
-    /// summed per body (force, and torque about the body's centre of mass), one call each.
-    pub(crate) fn apply(
-        &self,
-        bodies: &mut RigidBodySet,
+    /// The wrench of the rotors on their bodies for the thrusts of `samples`: each rotor's thrust
+    /// at its hub and (unless `no_reaction`) its reaction torque, summed per body (force, and
+    /// torque about the body's centre of mass). Computed with the vehicle's other stages (in
+    /// parallel across vehicles); [`Self::apply`] only adds the sums.
+    fn compute_wrenches(
+        &mut self,
+        bodies: &RigidBodySet,
         samples: &[RotorSample],
         no_reaction: bool,
     ) {
+        self.wrenches.clear();
         let mut k = 0;
         while k < self.rotors.len() {
             let handle = self.rotors[k].body;
-            let body = &mut bodies[handle];
+            let body = &bodies[handle];
             let com = body.center_of_mass();
             let rot = *body.rotation();
             let (mut force, mut torque) = (Vector::ZERO, Vector::ZERO);
@@ -235,8 +245,16 @@ impl Rotors {
                 }
                 k += 1;
             }
-            body.add_force(force, true);
-            body.add_torque(torque, true);
+            self.wrenches.push((handle, force, torque));
+        }
+    }
+
+    /// Adds the rotors' wrench (of the last actuate) to their bodies.
+    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
+        for (handle, force, torque) in &self.wrenches {
+            let body = &mut bodies[*handle];
+            body.add_force(*force, true);
+            body.add_torque(*torque, true);
         }
     }
 
