@@ -50,6 +50,16 @@ pub(crate) enum Mode {
     Prescribed(Vec<f64>),
 }
 
+impl Mode {
+    /// The prescribed thrusts, in that mode.
+    pub(crate) fn prescribed(&self) -> Option<&[f64]> {
+        match self {
+            Mode::Prescribed(f) => Some(f),
+            _ => None,
+        }
+    }
+}
+
 /// A receiver on a vehicle's body.
 pub(crate) struct Mount {
     pub(crate) receiver: Receiver,
@@ -395,11 +405,10 @@ impl Vehicle {
         }
     }
 
+    /// Its rotors' thrusts and torques onto its bodies (computed in `pre_physics`).
     pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
-        match self {
-            Vehicle::Bench(b) => b.apply(bodies),
-            Vehicle::Multirotor(m) => m.apply(bodies),
-        }
+        reset_forces(bodies, self.bodies());
+        self.rotor_set().apply(bodies);
     }
 
     pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {

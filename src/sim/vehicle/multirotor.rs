@@ -324,24 +324,14 @@ impl Multirotor {
                 self.control(ctx, ctl_dt);
             }
         }
-        let p = match &self.mode {
-            Mode::Prescribed(f) => Some(f.as_slice()),
-            _ => None,
-        };
         self.rotors.actuate(
             ctx.bodies,
             &mut self.sample.rotors,
-            p,
+            self.mode.prescribed(),
             ctx.t_s,
             ctx.dt_s,
             &self.name,
         )
-    }
-
-    /// Thrusts and torques onto the body.
-    pub(crate) fn apply(&self, bodies: &mut RigidBodySet) {
-        super::reset_forces(bodies, &self.bodies);
-        self.rotors.apply(bodies);
     }
 
     /// After the physics step: the divergence check, sense, the link at its rate, energy.
