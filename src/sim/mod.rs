@@ -124,14 +124,6 @@ impl Simulation {
         Ok(sim)
     }
 
-    fn couple_every(&self) -> u64 {
-        self.pads.as_ref().map_or(1, |p| p.every_steps)
-    }
-
-    fn pad_list(&self) -> &[Pad] {
-        self.pads.as_ref().map_or(&[][..], |p| &p.pads)
-    }
-
     /// Spins every vehicle up to hover and takes the first samples.
     fn start(&mut self) {
         let g = -self.physics.gravity.z as f64;
@@ -148,15 +140,13 @@ impl Simulation {
                     * g
             })
             .collect();
-        let ctx = StepCtx {
-            bodies: &self.physics.bodies,
-            scene: &self.scene,
-            pads: self.pads.as_ref().map_or(&[][..], |p| &p.pads),
-            t_s: 0.0,
-            dt_s: self.dt_s,
-            step: 0,
-            couple_every: self.pads.as_ref().map_or(1, |p| p.every_steps),
-        };
+        let ctx = StepCtx::new(
+            &self.physics.bodies,
+            &self.scene,
+            self.pads.as_ref(),
+            self.dt_s,
+            0,
+        );
         for (v, w) in self.vehicles.iter_mut().zip(weights) {
             v.start(w, &ctx);
         }
@@ -201,57 +191,29 @@ impl Simulation {
     }
 
     fn step_inner(&mut self, stages: &mut Stages) -> Result<()> {
-        let t_s = self.time_s();
-        let couple_every = self.couple_every();
         {
-            let ctx = StepCtx {
-                bodies: &self.physics.bodies,
-                scene: &self.scene,
-                pads: self.pads.as_ref().map_or(&[][..], |p| &p.pads),
-                t_s,
-                dt_s: self.dt_s,
-                step: self.step_index,
-                couple_every,
-            };
+            let ctx = StepCtx::new(
+                &self.physics.bodies,
+                &self.scene,
+                self.pads.as_ref(),
+                self.dt_s,
+                self.step_index,
+            );
             stages.each(&mut self.vehicles, |v| v.pre_physics(&ctx))?;
+        }
+        for v in &self.vehicles {
+            v.apply(&mut self.physics.bodies);
         }
         self.step_index += 1;
         self.contacts.set_time(self.time_s());
-        let (vehicles, physics, contacts) = (&self.vehicles, &mut self.physics, &self.contacts);
-        let mut serial = move || {
-            for v in vehicles {
-                v.apply(&mut physics.bodies);
-            }
-            physics.step_with_events(&(), contacts);
-        };
-        if matches!(stages, Stages::Pool) {
-            // The physics step is serial. A worker that steals the second half of this join
-            // spins until it is done, so it is awake for the stages after it: waking a sleeping
-            // rayon worker costs more on this machine than the stages save.
-            let done = std::sync::atomic::AtomicBool::new(false);
-            rayon::join(
-                || {
-                    serial();
-                    done.store(true, std::sync::atomic::Ordering::Release);
-                },
-                || {
-                    while !done.load(std::sync::atomic::Ordering::Acquire) {
-                        std::hint::spin_loop();
-                    }
-                },
-            );
-        } else {
-            serial();
-        }
-        let ctx = StepCtx {
-            bodies: &self.physics.bodies,
-            scene: &self.scene,
-            pads: self.pads.as_ref().map_or(&[][..], |p| &p.pads),
-            t_s: self.step_index as f64 * self.dt_s,
-            dt_s: self.dt_s,
-            step: self.step_index,
-            couple_every,
-        };
+        self.physics.step_with_events(&(), &self.contacts);
+        let ctx = StepCtx::new(
+            &self.physics.bodies,
+            &self.scene,
+            self.pads.as_ref(),
+            self.dt_s,
+            self.step_index,
+        );
         stages.each(&mut self.vehicles, |v| v.post_physics(&ctx))
     }
 
@@ -437,7 +399,7 @@ impl Simulation {
 
     /// The world's transmitter pads.
     pub fn pads(&self) -> &[Pad] {
-        self.pad_list()
+        self.pads.as_ref().map_or(&[][..], |p| &p.pads)
     }
 
     /// Read-only access to the rapier bodies.
@@ -468,12 +430,12 @@ impl Simulation {
     /// Pose of a vehicle's reference body (a bench's beam, a multirotor's body).
     pub fn vehicle_pose(&self, name: &str) -> Result<([f64; 3], [f64; 4])> {
         let i = self.index_of(name)?;
-        Ok(self.vehicles[i].pose(&self.physics.bodies))
+        Ok(self.body_pose(self.vehicles[i].reference_body()))
     }
 
     /// Steps between coupling evaluations.
     pub fn coupling_every_steps(&self) -> u64 {
-        self.couple_every()
+        self.pads.as_ref().map_or(1, |p| p.every_steps)
     }
 }
 

@@ -253,9 +253,10 @@ impl Pads {
         })
     }
 
-    /// The pose table between the pad coil at `tx` and the receiver coil `rx` at `rx_path`,
+    /// The pose table between the `i`-th pad's coil and the receiver coil `rx` at `rx_path`,
     /// built on first use (none for non-circular coils or with the table off).
-    fn table(&mut self, tx: &Pad, rx: &Coil, rx_path: &Path) -> Option<Arc<MutualTable>> {
+    fn table(&mut self, i: usize, rx: &Coil, rx_path: &Path) -> Option<Arc<MutualTable>> {
+        let tx = &self.pads[i];
         let key = (tx.coil_path.clone(), rx_path.to_path_buf());
         let spec = self.spec.table;
         self.tables
@@ -287,8 +288,9 @@ impl Pads {
         load_ohm: f64,
     ) -> Result<Receiver> {
         let coil = Arc::new(Coil::load(path)?);
-        let pads = self.pads.clone();
-        let tables = pads.iter().map(|p| self.table(p, &coil, path)).collect();
+        let tables = (0..self.pads.len())
+            .map(|i| self.table(i, &coil, path))
+            .collect();
         Ok(Receiver {
             coil,
             body_from_receiver,

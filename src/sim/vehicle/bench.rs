@@ -4,7 +4,7 @@
 //!
 //! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
 
-use super::rotors::{RotorSample, Rotors, hub_centroid, v3};
+use super::rotors::{RotorSample, Rotors, hub_centroid};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
 use crate::config::model::{Model, VehicleKind};
@@ -379,16 +379,6 @@ impl Bench {
         d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
         d.z_last = z;
         d.pitch_last = pitch;
-    }
-
-    /// Pose of the beam: translation (m) and quaternion `[x, y, z, w]`.
-    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
-        let p = bodies[self.beam].position();
-        let q = p.rotation;
-        (
-            v3(p.translation),
-            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
-        )
     }
 }
 

@@ -39,6 +39,27 @@ pub(crate) struct StepCtx<'a> {
     pub(crate) couple_every: u64,
 }
 
+impl<'a> StepCtx<'a> {
+    /// The context of step `step` (the state at `step·dt_s`).
+    pub(crate) fn new(
+        bodies: &'a RigidBodySet,
+        scene: &'a Scene,
+        pads: Option<&'a Pads>,
+        dt_s: f64,
+        step: u64,
+    ) -> Self {
+        Self {
+            bodies,
+            scene,
+            pads: pads.map_or(&[][..], |p| &p.pads),
+            t_s: step as f64 * dt_s,
+            dt_s,
+            step,
+            couple_every: pads.map_or(1, |p| p.every_steps),
+        }
+    }
+}
+
 /// Who commands the rotors.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum Mode {
@@ -383,11 +404,11 @@ impl Vehicle {
         }
     }
 
-    /// Pose of the vehicle's reference body: translation (m) and quaternion `[x, y, z, w]`.
-    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
+    /// Its reference body: a bench's beam, a multirotor's body.
+    pub fn reference_body(&self) -> RigidBodyHandle {
         match self {
-            Vehicle::Bench(b) => b.pose(bodies),
-            Vehicle::Multirotor(m) => m.pose(bodies),
+            Vehicle::Bench(b) => b.beam(),
+            Vehicle::Multirotor(m) => m.body(),
         }
     }
 

@@ -443,16 +443,6 @@ impl Multirotor {
             s.soc = pack.state_of_charge();
         }
     }
-
-    /// Pose of the body: translation (m) and quaternion `[x, y, z, w]`.
-    pub(crate) fn pose(&self, bodies: &RigidBodySet) -> ([f64; 3], [f64; 4]) {
-        let p = bodies[self.body].position();
-        let q = p.rotation;
-        (
-            v3(p.translation),
-            [q.x as f64, q.y as f64, q.z as f64, q.w as f64],
-        )
-    }
 }
 
 /// What the rotors' layout gives a multirotor: its controller with the allocation, the plane
