@@ -170,8 +170,7 @@ impl MultirotorController {
         let wa = self.gains.attitude_pole_rad_s;
         let wy = self.gains.yaw_pole_rad_s;
         let j = self.inertia;
-        let e_yaw = (yaw_ref - psi + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
-            - std::f64::consts::PI;
+        let e_yaw = wrap_pi(yaw_ref - psi);
         let wrench = [
             thrust,
             j[0] * (wa * wa * (phi_ref - phi) - 2.0 * wa * s.rates_rad_s[0]),
@@ -192,6 +191,18 @@ impl MultirotorController {
             attitude_ref_rad: [phi_ref, theta_ref],
             thrust_required_per_rotor_n: need / self.alloc.len() as f64,
         }
+    }
+}
+
+/// An angle wrapped to [−π, π), without a division for the common case of one turn or less.
+fn wrap_pi(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if (-PI..PI).contains(&a) {
+        a
+    } else if (-PI - TAU..PI + TAU).contains(&a) {
+        if a < 0.0 { a + TAU } else { a - TAU }
+    } else {
+        (a + PI).rem_euclid(TAU) - PI
     }
 }
 
@@ -280,5 +291,18 @@ mod tests {
             )
             .is_none()
         );
+    }
+
+    #[test]
+    fn yaw_error_wraps_to_the_short_way_round() {
+        use std::f64::consts::PI;
+        for (a, want) in [
+            (0.5, 0.5),
+            (3.5, 3.5 - 2.0 * PI),
+            (-3.5, 2.0 * PI - 3.5),
+            (20.0, 20.0 - 6.0 * PI),
+        ] {
+            assert!((wrap_pi(a) - want).abs() < 1e-12, "{a}: {}", wrap_pi(a));
+        }
     }
 }

@@ -63,8 +63,48 @@ pub struct Motor {
     pub c_q: f64,
     /// State.
     pub state: MotorState,
-    /// Sub-step plan for the last `dt_s`: (dt, sub-steps, sub-step, current-loop factor).
-    plan: (f64, usize, f64, f64),
+    /// The step being taken.
+    plan: StepPlan,
+}
+
+/// A step's constants: its sub-steps (for the last `dt_s`) and the loop's gains.
+#[derive(Debug, Clone, Copy)]
+struct StepPlan {
+    dt_s: f64,
+    sub_steps: usize,
+    h_s: f64,
+    /// Current-loop factor `1 − exp(−h/τ)`.
+    alpha: f64,
+    omega_ref_rad_s: f64,
+    feed_forward_a: f64,
+    kp: f64,
+    ki: f64,
+    limit_a: f64,
+    /// `K_τ/J_ω`, `C_Q/J_ω`, `D_ω/J_ω`, `T_C/J_ω`.
+    k_j: f64,
+    cq_j: f64,
+    d_j: f64,
+    tc_j: f64,
+}
+
+impl Default for StepPlan {
+    fn default() -> Self {
+        Self {
+            dt_s: f64::NAN,
+            sub_steps: 1,
+            h_s: 0.0,
+            alpha: 0.0,
+            omega_ref_rad_s: 0.0,
+            feed_forward_a: 0.0,
+            kp: 0.0,
+            ki: 0.0,
+            limit_a: 0.0,
+            k_j: 0.0,
+            cq_j: 0.0,
+            d_j: 0.0,
+            tc_j: 0.0,
+        }
+    }
 }
 
 impl Motor {
@@ -75,7 +115,7 @@ impl Motor {
             esc,
             c_q,
             state: MotorState::default(),
-            plan: (f64::NAN, 1, 0.0, 0.0),
+            plan: StepPlan::default(),
         }
     }
 
@@ -97,36 +137,80 @@ impl Motor {
 
     /// Advances the motor by `dt_s` towards `omega_ref_rad_s`.
     pub fn step(&mut self, omega_ref_rad_s: f64, dt_s: f64) {
+        let n = self.begin_step(omega_ref_rad_s, dt_s);
+        for _ in 0..n {
+            self.sub_step();
+        }
+        self.end_step();
+    }
+
+    /// Plans a step of `dt_s` towards `omega_ref_rad_s` and returns its number of sub-steps.
+    /// [`Self::step`] is `begin_step`, that many [`Self::sub_step`]s and [`Self::end_step`];
+    /// apart, several motors' sub-steps can be interleaved (their dependency chains overlap).
+    pub fn begin_step(&mut self, omega_ref_rad_s: f64, dt_s: f64) -> usize {
         let p = self.params;
-        let kp = p.inertia_kg_m2 * self.esc.speed_bandwidth_rad_s / p.k_tau_nm_a;
-        let ki = kp * self.esc.speed_bandwidth_rad_s / 10.0;
-        let limit = self.esc.current_limit_a;
-        if self.plan.0 != dt_s {
+        if self.plan.dt_s != dt_s {
             let tau = self.esc.current_tau_s.max(1e-9);
             let n = ((dt_s / tau).ceil() as usize).clamp(1, 64);
             let h = dt_s / n as f64;
-            self.plan = (dt_s, n, h, 1.0 - (-h / tau).exp());
+            self.plan.dt_s = dt_s;
+            self.plan.sub_steps = n;
+            self.plan.h_s = h;
+            self.plan.alpha = 1.0 - (-h / tau).exp();
         }
-        let (_, n, h, alpha) = self.plan;
-        let feed_forward = self.steady_current_a(omega_ref_rad_s);
-        for _ in 0..n {
-            let s = &mut self.state;
-            let err = omega_ref_rad_s - s.omega_rad_s;
-            let unclamped = feed_forward + kp * err + ki * s.speed_error_integral_rad;
-            let command = unclamped.clamp(-limit, limit);
-            // Anti-windup: integrate only while the command is not saturated.
-            if command == unclamped {
-                s.speed_error_integral_rad += err * h;
+        let kp = p.inertia_kg_m2 * self.esc.speed_bandwidth_rad_s / p.k_tau_nm_a;
+        // Eq. (6) divided by J_ω once, so the sub-steps' dependency chain has no division.
+        let inv_j = 1.0 / p.inertia_kg_m2;
+        let feed_forward_a = self.steady_current_a(omega_ref_rad_s);
+        let plan = &mut self.plan;
+        plan.omega_ref_rad_s = omega_ref_rad_s;
+        plan.feed_forward_a = feed_forward_a;
+        plan.kp = kp;
+        plan.ki = kp * self.esc.speed_bandwidth_rad_s / 10.0;
+        plan.limit_a = self.esc.current_limit_a;
+        plan.k_j = p.k_tau_nm_a * inv_j;
+        plan.cq_j = self.c_q * inv_j;
+        plan.d_j = p.viscous_nm_s_rad * inv_j;
+        plan.tc_j = p.coulomb_nm * inv_j;
+        plan.sub_steps
+    }
+
+    /// Sub-steps of the step planned by [`Self::begin_step`].
+    pub fn planned_sub_steps(&self) -> usize {
+        self.plan.sub_steps
+    }
+
+    /// One sub-step of the step planned by [`Self::begin_step`]: the PI speed loop, the current
+    /// lag (exact) and eq. (6) (explicit).
+    #[inline]
+    pub fn sub_step(&mut self) {
+        let c = &self.plan;
+        let s = &mut self.state;
+        let w = s.omega_rad_s;
+        let err = c.omega_ref_rad_s - w;
+        let unclamped = c.feed_forward_a + c.kp * err + c.ki * s.speed_error_integral_rad;
+        let command = unclamped.clamp(-c.limit_a, c.limit_a);
+        // Anti-windup: integrate only while the command is not saturated.
+        if command == unclamped {
+            s.speed_error_integral_rad += err * c.h_s;
+        }
+        s.current_a += (command - s.current_a) * c.alpha;
+        let accel = c.k_j * s.current_a - c.cq_j * w * w.abs() - c.d_j * w - c.tc_j * w.signum();
+        s.omega_rad_s = w + accel * c.h_s;
+        s.angle_rad += s.omega_rad_s * c.h_s;
+    }
+
+    /// Ends a step: wraps the rotor angle to [0, 2π).
+    pub fn end_step(&mut self) {
+        use std::f64::consts::TAU;
+        let a = &mut self.state.angle_rad;
+        // Within one step the angle moves by less than a turn unless the step is long.
+        if !(0.0..TAU).contains(a) {
+            *a -= TAU;
+            if !(0.0..TAU).contains(a) {
+                *a = (*a + TAU).rem_euclid(TAU);
             }
-            s.current_a += (command - s.current_a) * alpha;
-            let w = s.omega_rad_s;
-            let friction = p.viscous_nm_s_rad * w + p.coulomb_nm * w.signum();
-            let accel =
-                (p.k_tau_nm_a * s.current_a - self.c_q * w * w.abs() - friction) / p.inertia_kg_m2;
-            s.omega_rad_s = w + accel * h;
-            s.angle_rad += s.omega_rad_s * h;
         }
-        self.state.angle_rad = self.state.angle_rad.rem_euclid(std::f64::consts::TAU);
     }
 
     /// Shaft (mechanical) power `K_τ·I·ω` minus nothing: the power the motor delivers, W.

@@ -162,18 +162,53 @@ pub struct RotorEstimate {
 
 /// The algebraic inverse of eq. (14) with its domain guard: `(height, saturated)`.
 pub fn height_from_ratio(ratio: f64, n: &RotorNominal, ceiling_m: f64) -> (f64, bool) {
-    if !ratio.is_finite() || ratio >= 1.0 {
-        return (ceiling_m, true);
+    match RatioBounds::new(n, ceiling_m).classify(ratio) {
+        Domain::AtCeiling => (ceiling_m, true),
+        Domain::AtFloor => (0.0, true),
+        Domain::Inside => (height_inside(ratio, n).min(ceiling_m), false),
     }
-    let floor_ratio = 1.0 / (1.0 + n.ca);
-    if ratio <= floor_ratio {
-        return (0.0, true);
+}
+
+/// `h = −(R/Cb)·ln((1/r − 1)/Ca)`, for a ratio inside the model's domain.
+fn height_inside(ratio: f64, n: &RotorNominal) -> f64 {
+    -(n.radius_m / n.cb) * ((1.0 / ratio - 1.0) / n.ca).ln()
+}
+
+/// Where a current ratio falls in the domain of eq. (14)'s inverse.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Domain {
+    /// Out of ground effect or above the ceiling (or not a number).
+    AtCeiling,
+    /// Below the model's floor `1/(1 + Ca)`.
+    AtFloor,
+    /// A height in `(0, ceiling)`.
+    Inside,
+}
+
+/// The ratios that bound the inverse: the floor `1/(1 + Ca)` and the ratio at the ceiling
+/// (eq. 14 is increasing in h, so comparing ratios is comparing heights, without the logarithm).
+#[derive(Debug, Clone, Copy)]
+struct RatioBounds {
+    floor: f64,
+    ceiling: f64,
+}
+
+impl RatioBounds {
+    fn new(n: &RotorNominal, ceiling_m: f64) -> Self {
+        Self {
+            floor: 1.0 / (1.0 + n.ca),
+            ceiling: 1.0 / (1.0 + n.ca * (-n.cb * ceiling_m / n.radius_m).exp()),
+        }
     }
-    let h = -(n.radius_m / n.cb) * ((1.0 / ratio - 1.0) / n.ca).ln();
-    if h >= ceiling_m {
-        (ceiling_m, true)
-    } else {
-        (h, false)
+
+    fn classify(&self, ratio: f64) -> Domain {
+        if !ratio.is_finite() || ratio >= 1.0 || ratio >= self.ceiling {
+            Domain::AtCeiling
+        } else if ratio <= self.floor {
+            Domain::AtFloor
+        } else {
+            Domain::Inside
+        }
     }
 }
 
@@ -198,6 +233,7 @@ struct SpeedModel {
 pub struct CurrentEstimator {
     spec: EstimatorSpec,
     nominal: Vec<RotorNominal>,
+    bounds: Vec<RatioBounds>,
     rls: Vec<Rls>,
     speed: Vec<SpeedModel>,
     /// Latest per-rotor estimates.
@@ -214,6 +250,10 @@ impl CurrentEstimator {
         let n = nominal.len();
         Self {
             spec,
+            bounds: nominal
+                .iter()
+                .map(|r| RatioBounds::new(r, spec.ceiling_m))
+                .collect(),
             nominal,
             rls: vec![
                 Rls {
@@ -264,11 +304,18 @@ impl CurrentEstimator {
             } else {
                 f64::NAN
             };
-            let (h_alg, sat_alg) = height_from_ratio(ratio, &n, self.spec.ceiling_m);
+            let domain = self.bounds[i].classify(ratio);
+            let sat_alg = domain != Domain::Inside;
+            let ceiling_m = self.spec.ceiling_m;
+            let h_alg = || match domain {
+                Domain::AtCeiling => ceiling_m,
+                Domain::AtFloor => 0.0,
+                Domain::Inside => height_inside(ratio, &n).min(ceiling_m),
+            };
             let est = &mut self.rotors[i];
             est.current_ratio = if ratio.is_finite() { ratio } else { 0.0 };
             if !self.spec.rls {
-                est.height_m = h_alg;
+                est.height_m = h_alg();
                 est.saturated = sat_alg;
                 continue;
             }
@@ -276,8 +323,8 @@ impl CurrentEstimator {
             // Start from the algebraic inverse, and re-acquire from it when the filter sits at
             // the ceiling (out of ground effect it has no information: H → 0) while the current
             // says the rotor is back in ground effect.
-            if !f.started || (f.h >= self.spec.ceiling_m && !sat_alg) {
-                f.h = h_alg;
+            if !f.started || (f.h >= ceiling_m && !sat_alg) {
+                f.h = h_alg();
                 f.p = P_MAX;
                 f.started = true;
             }

@@ -32,6 +32,7 @@ use rapier3d::prelude::*;
 use rayon::prelude::*;
 use scene::Scene;
 use std::path::PathBuf;
+use std::sync::Mutex;
 use vehicle::{Mode, StepCtx};
 
 /// Collision groups: static geometry and vehicles.
@@ -56,6 +57,9 @@ pub(crate) mod groups {
 
 /// Vehicles from which the per-vehicle stages run on the pool.
 const PARALLEL_MIN_VEHICLES: usize = 8;
+
+/// Chunks a two-thread stage splits the vehicles into (taken in turn by either thread).
+const TEAM_CHUNKS: usize = 32;
 
 /// A running simulation of a world.
 pub struct Simulation {
@@ -460,13 +464,34 @@ impl Stages<'_> {
                 vehicles.par_iter_mut().with_min_len(chunk).try_for_each(&f)
             }
             Stages::Team(team) => {
-                let (mine, theirs) = vehicles.split_at_mut(vehicles.len() / 2);
-                let (mut r_mine, mut r_theirs) = (Ok(()), Ok(()));
-                team.join(
-                    || r_theirs = theirs.iter_mut().try_for_each(&f),
-                    || r_mine = mine.iter_mut().try_for_each(&f),
-                );
-                r_mine.and(r_theirs)
+                // The caller takes chunks from the front, the helper from the back, until they
+                // meet: each vehicle mostly stays on one core (its state in that core's cache),
+                // and neither thread waits for the other when one runs slower (the host busy).
+                // Which thread steps a vehicle does not change its result.
+                let size = (vehicles.len() / TEAM_CHUNKS).max(1);
+                let chunks = Mutex::new(vehicles.chunks_mut(size).enumerate());
+                let first_error: Mutex<Option<(usize, Error)>> = Mutex::new(None);
+                let work = |from_back: bool| {
+                    loop {
+                        let next = chunks.lock().map_or(None, |mut c| {
+                            if from_back { c.next_back() } else { c.next() }
+                        });
+                        let Some((k, chunk)) = next else { break };
+                        if let Err(e) = chunk.iter_mut().try_for_each(&f) {
+                            if let Ok(mut slot) = first_error.lock() {
+                                if slot.as_ref().is_none_or(|(j, _)| k < *j) {
+                                    *slot = Some((k, e));
+                                }
+                            }
+                        }
+                    }
+                };
+                team.join(|| work(true), || work(false));
+                // A panic in a stage is resumed by `join`, so the lock cannot be poisoned here.
+                match first_error.into_inner().unwrap_or_else(|p| p.into_inner()) {
+                    Some((_, e)) => Err(e),
+                    None => Ok(()),
+                }
             }
         }
     }

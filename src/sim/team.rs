@@ -100,6 +100,7 @@ fn helper_loop(s: &Shared) {
     let mut seen = 0u64;
     loop {
         let started = Instant::now();
+        let mut spins = 0u32;
         let epoch = loop {
             let p = s.posted.load(Ordering::Acquire);
             if p != seen {
@@ -108,7 +109,9 @@ fn helper_loop(s: &Shared) {
             if s.stop.load(Ordering::Acquire) {
                 return;
             }
-            if started.elapsed() < SPIN {
+            spins = spins.wrapping_add(1);
+            // The clock only every 256 spins: reading it is far slower than a spin.
+            if spins % 256 != 0 || started.elapsed() < SPIN {
                 std::hint::spin_loop();
             } else {
                 std::thread::park_timeout(Duration::from_millis(50));

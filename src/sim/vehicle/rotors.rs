@@ -189,12 +189,27 @@ impl Rotors {
         dt_s: f64,
         vehicle: &str,
     ) -> Result<()> {
-        for (i, (r, s)) in self.rotors.iter_mut().zip(samples.iter_mut()).enumerate() {
-            if let Some(f) = prescribed {
+        if let Some(f) = prescribed {
+            for (i, s) in samples.iter_mut().enumerate() {
                 s.thrust_n = f.get(i).copied().unwrap_or(0.0);
-                continue;
             }
-            r.motor.step(s.omega_ref_rad_s, dt_s);
+            self.compute_wrenches(bodies, samples, true);
+            return Ok(());
+        }
+        // The motors' sub-steps interleaved: their dependency chains overlap in the core.
+        let mut sub_steps = 0;
+        for (r, s) in self.rotors.iter_mut().zip(samples.iter()) {
+            sub_steps = sub_steps.max(r.motor.begin_step(s.omega_ref_rad_s, dt_s));
+        }
+        for k in 0..sub_steps {
+            for r in &mut self.rotors {
+                if k < r.motor.planned_sub_steps() {
+                    r.motor.sub_step();
+                }
+            }
+        }
+        for (r, s) in self.rotors.iter_mut().zip(samples.iter_mut()) {
+            r.motor.end_step();
             let w = r.motor.state.omega_rad_s;
             if !w.is_finite() || w.abs() > r.motor.params.omega_max_rad_s {
                 return Err(Error::Diverged {
@@ -210,7 +225,7 @@ impl Rotors {
             s.omega_rad_s = w;
             s.current_a = r.motor.state.current_a;
         }
-        self.compute_wrenches(bodies, samples, prescribed.is_some());
+        self.compute_wrenches(bodies, samples, false);
         Ok(())
     }
 
