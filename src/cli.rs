@@ -3,10 +3,13 @@
 
 use crate::config::world::World;
 use crate::io::run::{RunOptions, run as run_world};
+use crate::io::sweep::{Sampling, Shard, SweepOptions};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 
 #[derive(Parser)]
 #[command(
@@ -50,19 +53,43 @@ enum Command {
         /// The world file.
         world: PathBuf,
     },
-    /// Run the cartesian product of overrides of a world in parallel; one row per run in
-    /// DIR/sweep.csv.
+    /// Run the cartesian product of overrides of a world in parallel (or this machine's shard
+    /// of it); one row per run in DIR/sweep.csv.
     Sweep {
         /// The world file.
         world: PathBuf,
-        /// `KEY=V1,V2,...` (repeatable; `K1:K2=A1:B1,A2:B2` varies keys together).
-        #[arg(long = "set", value_name = "KEY=V1,V2", required = true)]
+        /// `KEY=V1,V2,...` (repeatable; `K1:K2=A1:B1,A2:B2` varies keys together), or a range
+        /// `KEY=A..B` sampled by Latin hypercube (with --samples).
+        #[arg(long = "set", value_name = "KEY=V1,V2|KEY=A..B", required = true)]
         set: Vec<String>,
+        /// Points drawn over the ranges (Latin hypercube).
+        #[arg(long)]
+        samples: Option<usize>,
+        /// Seed of the Latin-hypercube draws.
+        #[arg(long, default_value_t = 1)]
+        sample_seed: u64,
+        /// Run only shard I of N (default: the shard of a Slurm array task or a Kubernetes
+        /// Indexed Job, when one is set in the environment; else the whole sweep).
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// Keep the rows already in DIR/sweep.csv and run only the missing ones.
+        #[arg(long)]
+        resume: bool,
         /// Parallel runs (default: every core).
         #[arg(long, default_value_t = 0)]
         jobs: usize,
         /// Output folder.
         #[arg(long, default_value = "runs/sweep")]
+        out: PathBuf,
+    },
+    /// Join the folders of a sweep's shards into one DIR/sweep.csv; missing and duplicate runs
+    /// are reported (and are an error).
+    SweepMerge {
+        /// The shards' output folders.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Output folder of the merged sweep.
+        #[arg(long)]
         out: PathBuf,
     },
     /// Fit Ca and Cb of eq. (14) to a run's logged rotor heights and current ratios.
@@ -384,6 +411,143 @@ fn sizing(
     Ok(())
 }
 
+/// `dronecoil sweep`.
+fn sweep(
+    world: &Path,
+    set: &[String],
+    sampling: Option<Sampling>,
+    shard: Option<&str>,
+    resume: bool,
+    jobs: usize,
+    out: &Path,
+) -> anyhow::Result<()> {
+    let sets = set
+        .iter()
+        .map(|g| crate::io::sweep::parse_set(g).map_err(anyhow::Error::msg))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let cases = crate::io::sweep::plan::plan(&sets, sampling).map_err(anyhow::Error::msg)?;
+    let shard = match shard {
+        Some(s) => Some(Shard::parse(s).map_err(anyhow::Error::msg)?),
+        None => match Shard::from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)? {
+            Some((s, from)) => {
+                eprintln!("dronecoil: shard {s} (from the environment: {from})");
+                Some(s)
+            }
+            None => None,
+        },
+    };
+    crate::io::run::check_writable(out)?;
+    let opts = SweepOptions {
+        jobs,
+        progress: std::io::stderr().is_terminal(),
+        shard,
+        resume,
+        out_dir: out.to_path_buf(),
+        stop: Some(stop_flag()),
+    };
+    let outcome = crate::io::sweep::run_sweep(world, &cases, &opts)?;
+    let rows = &outcome.rows;
+    let failed = rows.iter().filter(|r| r.error.is_some()).count();
+    let part = shard.map_or(String::new(), |s| {
+        format!(" (shard {s} of {} runs)", cases.len())
+    });
+    println!(
+        "{}: {} runs{part}, {} in the table ({} kept from before), {} failed",
+        world.display(),
+        outcome.planned,
+        rows.len(),
+        outcome.resumed,
+        failed
+    );
+    for r in rows.iter().take(64) {
+        print_row(r);
+    }
+    if rows.len() > 64 {
+        println!("  … {} more rows", rows.len() - 64);
+    }
+    println!("  wrote {}", crate::io::sweep::csv_path(out).display());
+    if outcome.stopped > 0 {
+        return Err(crate::Error::Interrupted { t_s: 0.0 }).context(format!(
+            "sweep stopped with {} of its {} runs not done (`--resume` runs them)",
+            outcome.stopped, outcome.planned
+        ));
+    }
+    Ok(())
+}
+
+/// One row of a sweep on the terminal.
+fn print_row(r: &crate::io::sweep::SweepRow) {
+    let ov: Vec<String> = r
+        .overrides
+        .iter()
+        .map(|(k, v)| format!("{k}={v}"))
+        .collect();
+    // Columns of the first vehicle (bench worlds: `bench.`).
+    let prefix = r
+        .metrics
+        .keys()
+        .find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
+        .unwrap_or_default();
+    let m = |k: &str, scale: f64| {
+        r.metrics
+            .get(&format!("{prefix}.{k}"))
+            .filter(|v| v.is_finite())
+            .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
+    };
+    let i = r.run;
+    match &r.error {
+        Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
+        None => println!(
+            "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
+            ov.join(" "),
+            m("z_track_max_abs_err_m", 1e3),
+            m("z_est_mean_err_m", 1e3),
+            m("z_est_rmsd_m", 1e3),
+            m("pitch_est_rmsd_rad", 1e3),
+        ),
+    }
+}
+
+/// `dronecoil sweep-merge`.
+fn sweep_merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
+    use crate::io::sweep::{Manifest, csv_path, merge, write_csv};
+    let report = merge(dirs)?;
+    crate::io::run::check_writable(out)?;
+    let path = csv_path(out);
+    write_csv(&path, &report.rows)?;
+    let m0 = Manifest::read(&dirs[0])?;
+    Manifest { shard: None, ..m0 }.write(out)?;
+    println!(
+        "merged {} folders: {} of {} runs, wrote {}",
+        dirs.len(),
+        report.rows.len(),
+        report.runs_total,
+        path.display()
+    );
+    for (run, holders) in &report.duplicates {
+        let h: Vec<String> = holders.iter().map(|d| d.display().to_string()).collect();
+        eprintln!(
+            "duplicate: run {run} is in {} (kept the first)",
+            h.join(", ")
+        );
+    }
+    if !report.missing.is_empty() {
+        let list: Vec<String> = report.missing.iter().map(|r| r.to_string()).collect();
+        anyhow::bail!(
+            "{} of {} runs are missing from the shards: {}",
+            report.missing.len(),
+            report.runs_total,
+            list.join(", ")
+        );
+    }
+    anyhow::ensure!(
+        report.duplicates.is_empty(),
+        "{} runs are in more than one shard",
+        report.duplicates.len()
+    );
+    Ok(())
+}
+
 fn parse_set(items: &[String]) -> anyhow::Result<Vec<(String, String)>> {
     items
         .iter()
@@ -395,8 +559,38 @@ fn parse_set(items: &[String]) -> anyhow::Result<Vec<(String, String)>> {
         .collect()
 }
 
+/// Prints the world's warnings on stderr.
+fn warn(w: &World) {
+    for warning in w.warnings() {
+        eprintln!("{warning}");
+    }
+}
+
 fn load(world: &std::path::Path, overrides: &[(String, String)]) -> anyhow::Result<World> {
     Ok(World::load_with_overrides(world, overrides)?)
+}
+
+/// Raised by SIGINT or SIGTERM: runs and sweeps stop at their next step and write what they have.
+fn stop_flag() -> Arc<AtomicBool> {
+    static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    STOP.get_or_init(|| {
+        let flag = Arc::new(AtomicBool::new(false));
+        let f = flag.clone();
+        // A second signal exits at once.
+        let installed = ctrlc::set_handler(move || {
+            if f.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+            eprintln!("dronecoil: stopping (writing what is done; again to quit at once)");
+        });
+        if let Err(e) = installed {
+            eprintln!(
+                "warning: no SIGINT/SIGTERM handler ({e}): a stopped run keeps only what it flushed"
+            );
+        }
+        flag
+    })
+    .clone()
 }
 
 /// Parses the command line and runs the command.
@@ -420,11 +614,13 @@ pub fn run() -> anyhow::Result<()> {
                 overrides.push(("seed".into(), s.to_string()));
             }
             let w = load(&world, &overrides)?;
+            warn(&w);
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 record: record.clone(),
                 progress: std::io::stderr().is_terminal(),
                 threads,
+                stop: Some(stop_flag()),
             };
             let outcome = run_world(&w, &opts)?;
             println!("{}", world.display());
@@ -465,60 +661,25 @@ pub fn run() -> anyhow::Result<()> {
         Command::Sweep {
             world,
             set,
+            samples,
+            sample_seed,
+            shard,
+            resume,
             jobs,
             out,
-        } => {
-            let groups = set
-                .iter()
-                .map(|g| crate::io::sweep::parse_group(g).map_err(anyhow::Error::msg))
-                .collect::<anyhow::Result<Vec<_>>>()?;
-            let rows = crate::io::sweep::run_sweep(
-                &world,
-                &groups,
-                jobs,
-                std::io::stderr().is_terminal(),
-            )?;
-            let path = crate::io::sweep::csv_path(&out);
-            crate::io::sweep::write_csv(&path, &rows)?;
-            let failed = rows.iter().filter(|r| r.error.is_some()).count();
-            println!(
-                "{}: {} runs, {} failed",
-                world.display(),
-                rows.len(),
-                failed
-            );
-            for (i, r) in rows.iter().enumerate() {
-                let ov: Vec<String> = r
-                    .overrides
-                    .iter()
-                    .map(|(k, v)| format!("{k}={v}"))
-                    .collect();
-                // Columns of the first vehicle (bench worlds: `bench.`).
-                let prefix = r
-                    .metrics
-                    .keys()
-                    .find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
-                    .unwrap_or_default();
-                let m = |k: &str, scale: f64| {
-                    r.metrics
-                        .get(&format!("{prefix}.{k}"))
-                        .filter(|v| v.is_finite())
-                        .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
-                };
-                match &r.error {
-                    Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
-                    None => println!(
-                        "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
-                        ov.join(" "),
-                        m("z_track_max_abs_err_m", 1e3),
-                        m("z_est_mean_err_m", 1e3),
-                        m("z_est_rmsd_m", 1e3),
-                        m("pitch_est_rmsd_rad", 1e3),
-                    ),
-                }
-            }
-            println!("  wrote {}", path.display());
-        }
+        } => sweep(
+            &world,
+            &set,
+            samples.map(|n| Sampling {
+                samples: n,
+                seed: sample_seed,
+            }),
+            shard.as_deref(),
+            resume,
+            jobs,
+            &out,
+        )?,
+        Command::SweepMerge { dirs, out } => sweep_merge(&dirs, &out)?,
         Command::Identify {
             timeseries,
             rotor,
@@ -561,6 +722,7 @@ pub fn run() -> anyhow::Result<()> {
         } => coupling(&world, vehicle.as_deref(), &gap, offset_m, tilt_rad, csv)?,
         Command::Check { world } => {
             let w = load(&world, &[])?;
+            warn(&w);
             // Building the simulation checks names and the rapier model as well.
             crate::sim::Simulation::new(&w)?;
             println!("{}: ok ({} vehicles)", world.display(), w.vehicles.len());

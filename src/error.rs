@@ -81,6 +81,13 @@ pub enum Error {
         /// Why.
         message: String,
     },
+    /// The run was asked to stop (a signal, or [`crate::io::run::RunOptions::stop`]) before its
+    /// end; what it had written is kept.
+    #[error("stopped at t = {t_s:.4} s before the end of the run (interrupted)")]
+    Interrupted {
+        /// Simulation time at the stop.
+        t_s: f64,
+    },
     /// A recording could not be written.
     #[error("recording {path}: {message}")]
     Recording {

@@ -1,4 +1,5 @@
-//! The `dronecoil` binary: the library's command line (`dronecoil::cli`), exit code 1 on error.
+//! The `dronecoil` binary: the library's command line (`dronecoil::cli`), exit code 1 on error, 130 when
+//! stopped by SIGINT or SIGTERM.
 
 use std::process::ExitCode;
 
@@ -7,7 +8,15 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            ExitCode::FAILURE
+            // A run or sweep stopped by SIGINT/SIGTERM exits as a shell expects (128 + 2).
+            let interrupted = e
+                .chain()
+                .any(|c| matches!(c.downcast_ref(), Some(dronecoil::Error::Interrupted { .. })));
+            if interrupted {
+                ExitCode::from(130)
+            } else {
+                ExitCode::FAILURE
+            }
         }
     }
 }

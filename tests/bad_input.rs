@@ -285,3 +285,63 @@ fn an_unknown_vehicle_in_the_library_is_an_error_naming_the_known_ones() {
         .to_string();
     assert!(e.contains("2 rotors"), "{e}");
 }
+
+#[test]
+fn nonsense_that_runs_is_warned_with_field_value_and_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    // A pole above the 100 Hz control rate's Nyquist frequency (π·100 rad/s).
+    let body = format!("dt_s = 0.01\n{GOOD}[vehicle.control]\npitch_pole_rad_s = 400.0\n");
+    let w = write_world(dir.path(), "pole.toml", &body);
+    let world = dronecoil::World::load(Path::new(&w)).unwrap();
+    let warnings = world.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    let msg = warnings[0].to_string();
+    assert!(
+        msg.contains(&format!("{w}:9")) && msg.contains("pitch_pole_rad_s") && msg.contains("400"),
+        "{msg}"
+    );
+    assert!((warnings[0].limit - std::f64::consts::PI * 100.0).abs() < 1e-9);
+    let (ok, stderr) = dronecoil(&["check", &w]);
+    assert!(ok && stderr.contains("warning"), "{stderr}");
+
+    // A physics step coarser than 64 sub-steps of a motor's current time constant.
+    let sidecar = dir.path().join("models/bench_2dof.toml");
+    let text = std::fs::read_to_string(&sidecar).unwrap();
+    std::fs::write(
+        &sidecar,
+        text.replace("current_tau_s = 0.25e-3", "current_tau_s = 1e-5"),
+    )
+    .unwrap();
+    let w = write_world(dir.path(), "tau.toml", GOOD);
+    let warnings = dronecoil::World::load(Path::new(&w)).unwrap().warnings();
+    assert_eq!(warnings.len(), 2, "one per rotor: {warnings:?}");
+    assert!(
+        warnings
+            .iter()
+            .all(|w| w.field == "dt_s" && (w.limit - 64e-5).abs() < 1e-12)
+    );
+
+    // A pad inside the ground.
+    let mut spec = common::load("bench_ipt.toml", &[]).spec;
+    spec.coil.as_mut().unwrap().transmitter[0].center_m[2] = -0.05;
+    let pad = dronecoil::World::from_spec(spec, &common::root().join("worlds")).unwrap();
+    let warnings = pad.warnings();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.field == "coil.transmitter[0].center_m" && w.value == -0.05),
+        "{warnings:?}"
+    );
+    // Every shipped world is free of warnings.
+    for e in std::fs::read_dir(common::root().join("worlds")).unwrap() {
+        let p = e.unwrap().path();
+        let w = dronecoil::World::load(&p).unwrap();
+        assert!(
+            w.warnings().is_empty(),
+            "{}: {:?}",
+            p.display(),
+            w.warnings()
+        );
+    }
+}

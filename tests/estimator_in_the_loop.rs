@@ -5,7 +5,7 @@
 mod common;
 
 use dronecoil::io::run::{RunOptions, run};
-use dronecoil::io::sweep::{parse_group, run_sweep};
+use dronecoil::io::sweep::{SweepOptions, cases, parse_group, run_sweep};
 
 #[test]
 fn noise_free_estimate_meets_the_papers_simulation_bounds() {
@@ -73,7 +73,18 @@ fn table2_rows_match_the_closed_form_prediction() {
         "vehicle.bench.estimator.ca_scale:vehicle.bench.estimator.cb_scale=1:1,1.05:1.05,1.05:0.95,0.95:1.05,0.95:0.95",
     )
     .unwrap()];
-    let rows = run_sweep(&common::path("worlds/bench_table2.toml"), &groups, 0, false).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let opts = SweepOptions {
+        out_dir: out.path().to_path_buf(),
+        ..SweepOptions::default()
+    };
+    let rows = run_sweep(
+        &common::path("worlds/bench_table2.toml"),
+        &cases(&groups),
+        &opts,
+    )
+    .unwrap()
+    .rows;
     assert_eq!(rows.len(), 5);
     // The paper's Table II altitude errors, for the record: 2, −10, 23, −20, 12 mm.
     for r in &rows {
@@ -148,13 +159,19 @@ fn a_failed_run_is_a_row_not_a_lost_sweep() {
         parse_group("dt_s=0.001,0.5").unwrap(),
         parse_group("duration_s=0.2").unwrap(),
     ];
+    let out = tempfile::tempdir().unwrap();
+    let opts = SweepOptions {
+        jobs: 2,
+        out_dir: out.path().to_path_buf(),
+        ..SweepOptions::default()
+    };
     let rows = run_sweep(
         &common::path("worlds/bench_pad_offset.toml"),
-        &groups,
-        2,
-        false,
+        &cases(&groups),
+        &opts,
     )
-    .unwrap();
+    .unwrap()
+    .rows;
     assert_eq!(rows.len(), 2);
     assert!(rows[0].error.is_none());
     assert!(rows[1].error.as_deref().unwrap().contains("dt_s"));

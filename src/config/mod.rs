@@ -8,4 +8,7 @@ pub mod model;
 pub mod overrides;
 pub mod toml_util;
 mod validate;
+mod warnings;
 pub mod world;
+
+pub use warnings::Warning;

@@ -13,7 +13,9 @@ use super::metrics::{FleetTotals, VehicleMetrics, WorldMetrics};
 use crate::config::world::World;
 use crate::error::{Error, Result};
 use crate::sim::{SampleRef, Simulation, Vehicle};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Where a run writes, and how it runs.
@@ -27,6 +29,9 @@ pub struct RunOptions {
     pub progress: bool,
     /// Threads for the per-vehicle stages (1: the caller's; 0: every core).
     pub threads: usize,
+    /// When raised, the run stops at its next step with [`Error::Interrupted`], writing its
+    /// outputs as a diverging run does (the CLI raises it on SIGINT and SIGTERM).
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl Default for RunOptions {
@@ -36,6 +41,7 @@ impl Default for RunOptions {
             record: None,
             progress: false,
             threads: 1,
+            stop: None,
         }
     }
 }
@@ -109,11 +115,27 @@ impl Accumulator {
     }
 }
 
-/// Runs `world` and writes the outputs.
+/// Runs `world` and writes the outputs. An output folder or recording that cannot be written
+/// is refused before the simulation is built.
 pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
+    if let Some(dir) = &opts.out_dir {
+        check_writable(dir)?;
+    }
+    if let Some(rec) = &opts.record {
+        let dir = rec.parent().filter(|d| !d.as_os_str().is_empty());
+        check_writable(dir.unwrap_or(Path::new(".")))?;
+    }
     let mut sim = Simulation::new(world)?;
     sim.set_threads(opts.threads)?;
     run_simulation(world, &mut sim, opts)
+}
+
+/// Creates `dir` if needed and checks that a file can be written in it.
+pub fn check_writable(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let probe = dir.join(".dronecoil-write-check");
+    std::fs::write(&probe, b"").map_err(|e| Error::io(dir, e))?;
+    std::fs::remove_file(&probe).map_err(|e| Error::io(&probe, e))
 }
 
 /// Runs an already built simulation of `world` from its current time to the world's duration.
@@ -171,6 +193,14 @@ pub fn run_simulation(
             r.log(sim)?;
         }
         if k >= total_steps {
+            break;
+        }
+        if opts
+            .stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+        {
+            error = Some(Error::Interrupted { t_s: sim.time_s() });
             break;
         }
         if let Err(e) = sim.step() {
