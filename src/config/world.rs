@@ -382,10 +382,15 @@ impl World {
             return Err(self.invalid("output", "decimations must be ≥ 1"));
         }
         if s.vehicles.is_empty() {
-            return Err(self.invalid(
+            // Something absent has no line of its own: the file's end is where it goes.
+            let mut e = self.invalid(
                 "vehicle",
                 "the world has no vehicle: add a [[vehicle]] entry with `name` and `model`",
-            ));
+            );
+            if let Error::Invalid { line, .. } = &mut e {
+                *line = line.or(Some(self.source.lines().count().max(1)));
+            }
+            return Err(e);
         }
         for (i, v) in s.vehicles.iter().enumerate() {
             super::validate::vehicle(self, i, v)?;
