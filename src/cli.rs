@@ -467,10 +467,11 @@ fn sweep(
     }
     println!("  wrote {}", crate::io::sweep::csv_path(out).display());
     if outcome.stopped > 0 {
-        return Err(crate::Error::Interrupted { t_s: 0.0 }).context(format!(
-            "sweep stopped with {} of its {} runs not done (`--resume` runs them)",
-            outcome.stopped, outcome.planned
-        ));
+        anyhow::bail!(
+            "sweep stopped (interrupted) with {} of its {} runs not done: `--resume` runs them",
+            outcome.stopped,
+            outcome.planned
+        );
     }
     Ok(())
 }
@@ -571,8 +572,9 @@ fn load(world: &std::path::Path, overrides: &[(String, String)]) -> anyhow::Resu
 }
 
 /// Raised by SIGINT or SIGTERM: runs and sweeps stop at their next step and write what they have.
+static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+
 fn stop_flag() -> Arc<AtomicBool> {
-    static STOP: OnceLock<Arc<AtomicBool>> = OnceLock::new();
     STOP.get_or_init(|| {
         let flag = Arc::new(AtomicBool::new(false));
         let f = flag.clone();
@@ -591,6 +593,11 @@ fn stop_flag() -> Arc<AtomicBool> {
         flag
     })
     .clone()
+}
+
+/// Whether SIGINT or SIGTERM was received (the binary then exits with status 130).
+pub fn interrupted() -> bool {
+    STOP.get().is_some_and(|f| f.load(Ordering::SeqCst))
 }
 
 /// Parses the command line and runs the command.

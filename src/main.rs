@@ -9,10 +9,7 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("error: {e:#}");
             // A run or sweep stopped by SIGINT/SIGTERM exits as a shell expects (128 + 2).
-            let interrupted = e
-                .chain()
-                .any(|c| matches!(c.downcast_ref(), Some(dronecoil::Error::Interrupted { .. })));
-            if interrupted {
+            if dronecoil::cli::interrupted() {
                 ExitCode::from(130)
             } else {
                 ExitCode::FAILURE

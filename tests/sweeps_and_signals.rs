@@ -325,3 +325,39 @@ fn a_fleet_gives_identical_csvs_run_after_run_and_on_one_or_two_threads() {
     assert_eq!(a, strip(run("b", "1")), "run after run");
     assert_eq!(a, strip(run("c", "2")), "one thread or two");
 }
+
+#[cfg(unix)]
+#[test]
+fn sigterm_stops_a_sweep_keeping_its_table_and_the_runs_for_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("sweep");
+    let child = bin()
+        .args([
+            "sweep",
+            "worlds/quad_patrol.toml",
+            "--set",
+            "seed=1,2,3",
+            "--jobs",
+            "2",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let kill = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(kill.success());
+    let done = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&done.stderr);
+    assert_eq!(done.status.code(), Some(130), "{err}");
+    assert!(err.contains("3 of its 3 runs not done"), "{err}");
+    // The table and the manifest are there (no rows: every run was stopped, none is lost as
+    // a half-done row), so `--resume` runs all three.
+    assert!(read_csv(&out.join("sweep.csv")).unwrap().is_empty());
+    assert!(out.join("sweep.json").exists());
+}

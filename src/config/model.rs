@@ -116,10 +116,16 @@ impl Model {
     /// Loads `urdf_path` and its sidecar (same path, `.toml` extension).
     pub fn load(urdf_path: &Path) -> Result<Self> {
         let urdf_src = toml_util::read_text(urdf_path)?;
-        let robot = parse_urdf(urdf_path, &urdf_src)?;
+        let side_src = toml_util::read_text(&urdf_path.with_extension("toml"))?;
+        Self::from_sources(urdf_path, &urdf_src, &side_src)
+    }
+
+    /// A model from the text of its URDF and of its sidecar; `urdf_path` (and the sidecar
+    /// beside it) name the files in errors.
+    pub fn from_sources(urdf_path: &Path, urdf_src: &str, side_src: &str) -> Result<Self> {
+        let robot = parse_urdf(urdf_path, urdf_src)?;
         let sidecar_path = urdf_path.with_extension("toml");
-        let side_src = toml_util::read_text(&sidecar_path)?;
-        let sidecar: Sidecar = toml_util::from_str(&sidecar_path, &side_src)?;
+        let sidecar: Sidecar = toml_util::from_str(&sidecar_path, side_src)?;
         let (lumped, frames) = crate::config::lump::lump_fixed_links(&robot);
         let model = Model {
             urdf_path: urdf_path.to_path_buf(),
@@ -130,7 +136,7 @@ impl Model {
             kind: sidecar.vehicle,
             rotors: sidecar.rotors,
         };
-        model.validate(&urdf_src, &side_src)?;
+        model.validate(urdf_src, side_src)?;
         Ok(model)
     }
 

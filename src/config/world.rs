@@ -265,6 +265,21 @@ impl World {
     /// [`super::overrides`]), and validates it.
     pub fn load_with_overrides(path: &Path, overrides: &[(String, String)]) -> Result<Self> {
         let src = toml_util::read_text(path)?;
+        Self::from_source_with_overrides(path, src, overrides)
+    }
+
+    /// A world from the text of a world file, as if read from `path` (which names it in errors
+    /// and whose folder its model and coil paths are relative to).
+    pub fn from_source(path: &Path, source: &str) -> Result<Self> {
+        Self::from_source_with_overrides(path, source.to_string(), &[])
+    }
+
+    /// [`Self::from_source`] with `key=value` overrides.
+    pub fn from_source_with_overrides(
+        path: &Path,
+        src: String,
+        overrides: &[(String, String)],
+    ) -> Result<Self> {
         let source = if overrides.is_empty() {
             src
         } else {

@@ -222,14 +222,18 @@ pub struct Vehicle {
 impl Vehicle {
     /// Reads and validates a vehicle file.
     pub fn load(path: &Path) -> Result<Self> {
-        let src = toml_util::read_text(path)?;
-        let file: VehicleFile = toml_util::from_str(path, &src)?;
+        Self::from_source(path, &toml_util::read_text(path)?)
+    }
+
+    /// A vehicle from the text of a vehicle file; `path` names the file in errors.
+    pub fn from_source(path: &Path, src: &str) -> Result<Self> {
+        let file: VehicleFile = toml_util::from_str(path, src)?;
         let mut v = Vehicle {
             path: path.to_path_buf(),
             file,
             warnings: Vec::new(),
         };
-        v.validate(&src)?;
+        v.validate(src)?;
         Ok(v)
     }
 

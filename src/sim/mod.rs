@@ -477,12 +477,11 @@ impl Stages<'_> {
                             if from_back { c.next_back() } else { c.next() }
                         });
                         let Some((k, chunk)) = next else { break };
-                        if let Err(e) = chunk.iter_mut().try_for_each(&f) {
-                            if let Ok(mut slot) = first_error.lock() {
-                                if slot.as_ref().is_none_or(|(j, _)| k < *j) {
-                                    *slot = Some((k, e));
-                                }
-                            }
+                        if let Err(e) = chunk.iter_mut().try_for_each(&f)
+                            && let Ok(mut slot) = first_error.lock()
+                            && slot.as_ref().is_none_or(|(j, _)| k < *j)
+                        {
+                            *slot = Some((k, e));
                         }
                     }
                 };

@@ -111,7 +111,7 @@ fn helper_loop(s: &Shared) {
             }
             spins = spins.wrapping_add(1);
             // The clock only every 256 spins: reading it is far slower than a spin.
-            if spins % 256 != 0 || started.elapsed() < SPIN {
+            if !spins.is_multiple_of(256) || started.elapsed() < SPIN {
                 std::hint::spin_loop();
             } else {
                 std::thread::park_timeout(Duration::from_millis(50));

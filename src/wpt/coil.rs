@@ -146,11 +146,15 @@ pub struct Coil {
 impl Coil {
     /// Loads and validates a coil file.
     pub fn load(path: &Path) -> Result<Self> {
-        let src = toml_util::read_text(path)?;
-        let file: CoilFile = toml_util::from_str(path, &src)?;
+        Self::from_source(path, &toml_util::read_text(path)?)
+    }
+
+    /// A coil from the text of a coil file; `path` names the file in errors.
+    pub fn from_source(path: &Path, src: &str) -> Result<Self> {
+        let file: CoilFile = toml_util::from_str(path, src)?;
         let err = |field: &str, message: String| Error::Invalid {
             path: path.to_path_buf(),
-            line: toml_util::locate(&src, &format!("coil.{field}")),
+            line: toml_util::locate(src, &format!("coil.{field}")),
             field: format!("coil.{field}"),
             message,
         };

@@ -35,6 +35,14 @@ pub struct MultirotorMetrics {
     pub energy_drawn_j: f64,
     /// State of charge at the end (with a battery).
     pub soc_final: Option<f64>,
+    /// The pack's own ledgers at the end: energy drawn from it, J (with a battery). Net of
+    /// charging each step, so `battery_drawn_j − battery_charged_j` balances
+    /// `energy_drawn_j − energy_received_total_j`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_drawn_j: Option<f64>,
+    /// Energy offered to the pack by charging, J (with a battery).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub battery_charged_j: Option<f64>,
     /// The link, with a receiver.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub link: Option<LinkMetrics>,
@@ -143,6 +151,7 @@ pub struct MultirotorAccumulator {
     link: LinkStats,
     drawn_j: f64,
     soc: Option<f64>,
+    ledger: Option<[f64; 2]>,
     nonfinite: bool,
     last_t: f64,
 }
@@ -169,6 +178,7 @@ impl MultirotorAccumulator {
             link: LinkStats::default(),
             drawn_j: 0.0,
             soc: None,
+            ledger: None,
             nonfinite: false,
             last_t: f64::NAN,
         }
@@ -192,6 +202,7 @@ impl MultirotorAccumulator {
         self.drawn_j += s.power_draw_w * dt;
         if has_battery {
             self.soc = Some(s.soc);
+            self.ledger = Some(s.battery_ledger_j);
         }
         let steady = self.windows.is_empty() || inside(&self.windows, s.t_s);
         if let Some(l) = &s.link {
@@ -333,6 +344,8 @@ impl MultirotorAccumulator {
             nonfinite_seen: self.nonfinite,
             energy_drawn_j: self.drawn_j,
             soc_final: self.soc,
+            battery_drawn_j: self.ledger.map(|l| l[0]),
+            battery_charged_j: self.ledger.map(|l| l[1]),
             link: self.link.metrics(),
             laps,
             endurance_with_charging_min: with,

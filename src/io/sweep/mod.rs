@@ -216,19 +216,19 @@ fn resumable_rows(dir: &Path, manifest: &Manifest, cases: &[Case]) -> Result<Vec
     if !path.exists() {
         return Ok(Vec::new());
     }
-    if let Ok(old) = Manifest::read(dir) {
-        if old.cases_fnv1a != manifest.cases_fnv1a {
-            return Err(Error::invalid(
-                manifest_path(dir),
-                "cases_fnv1a",
-                format!(
-                    "{} holds another sweep ({} runs of {}): --resume needs the same world and --set values",
-                    dir.display(),
-                    old.runs_total,
-                    old.world.display()
-                ),
-            ));
-        }
+    if let Ok(old) = Manifest::read(dir)
+        && old.cases_fnv1a != manifest.cases_fnv1a
+    {
+        return Err(Error::invalid(
+            manifest_path(dir),
+            "cases_fnv1a",
+            format!(
+                "{} holds another sweep ({} runs of {}): --resume needs the same world and --set values",
+                dir.display(),
+                old.runs_total,
+                old.world.display()
+            ),
+        ));
     }
     let rows = read_csv(&path)?;
     for r in &rows {

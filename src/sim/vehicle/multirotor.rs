@@ -69,6 +69,8 @@ pub struct MultirotorSample {
     pub discharged_no_charge_ah: f64,
     /// State of charge.
     pub soc: f64,
+    /// The pack's own ledgers: energy drawn from it and offered to it by charging, J.
+    pub battery_ledger_j: [f64; 2],
     /// Per rotor, numbered from 1 in the model's order.
     pub rotors: Vec<RotorSample>,
     /// The inductive link (held between coupling evaluations), with a receiver.
@@ -441,6 +443,7 @@ impl Multirotor {
             s.discharged_ah = pack.discharged_ah();
             s.discharged_no_charge_ah = twin.discharged_ah();
             s.soc = pack.state_of_charge();
+            s.battery_ledger_j = [pack.energy_drawn_j(), pack.energy_charged_j()];
         }
     }
 }
