@@ -496,14 +496,25 @@ fn print_row(r: &crate::io::sweep::SweepRow) {
             .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
     };
     let i = r.run;
+    let bench = r
+        .metrics
+        .contains_key(&format!("{prefix}.z_track_max_abs_err_m"));
     match &r.error {
         Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
-        None => println!(
+        None if bench => println!(
             "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
             ov.join(" "),
             m("z_track_max_abs_err_m", 1e3),
             m("z_est_mean_err_m", 1e3),
             m("z_est_rmsd_m", 1e3),
+            m("pitch_est_rmsd_rad", 1e3),
+        ),
+        None => println!(
+            "  {i:>3} {}  {prefix}: position track rms {} mm, z est rmsd {} mm, roll/pitch est rmsd {}/{} mrad",
+            ov.join(" "),
+            m("position_track_rmse_m", 1e3),
+            m("z_est_rmsd_m", 1e3),
+            m("roll_est_rmsd_rad", 1e3),
             m("pitch_est_rmsd_rad", 1e3),
         ),
     }
