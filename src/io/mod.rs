@@ -3,6 +3,8 @@
 
 pub mod columns;
 pub mod csv;
+#[cfg(feature = "cli")]
+pub(crate) mod fonts;
 pub mod metrics;
 #[cfg(feature = "rerun")]
 pub mod record;

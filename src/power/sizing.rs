@@ -343,6 +343,7 @@ pub fn endurance_curve(v: &Vehicle, from_ah: f64, to_ah: f64, step_ah: f64) -> V
 #[cfg(feature = "cli")]
 pub fn plot(v: &Vehicle, path: &std::path::Path, range_ah: (f64, f64, f64)) -> Result<(), String> {
     use plotters::prelude::*;
+    crate::io::fonts::register()?;
     let curve = endurance_curve(v, range_ah.0, range_ah.1, range_ah.2);
     if curve.is_empty() {
         return Err("the vehicle has no battery to size".into());
