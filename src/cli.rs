@@ -81,6 +81,21 @@ enum Command {
         /// Output folder.
         #[arg(long, default_value = "runs/sweep")]
         out: PathBuf,
+        /// Draw a metric per run as bars into this PNG.
+        #[arg(long, value_name = "FILE.png")]
+        plot: Option<PathBuf>,
+        /// The metric to draw (default: the first vehicle's height-estimate error).
+        #[arg(long, value_name = "KEY")]
+        plot_metric: Option<String>,
+    },
+    /// Figures (PNG) from a run's outputs: height and attitude with references and estimates,
+    /// rotor currents, the link, laps, a fleet overview.
+    Plot {
+        /// The run's output folder (`dronecoil run … --out DIR`).
+        run_dir: PathBuf,
+        /// Where to write the figures (default: RUN_DIR/figures).
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Join the folders of a sweep's shards into one DIR/sweep.csv; missing and duplicate runs
     /// are reported (and are an error).
@@ -411,16 +426,31 @@ fn sizing(
     Ok(())
 }
 
-/// `dronecoil sweep`.
-fn sweep(
-    world: &Path,
-    set: &[String],
+/// What `dronecoil sweep` was asked.
+struct SweepArgs<'a> {
+    world: &'a Path,
+    set: &'a [String],
     sampling: Option<Sampling>,
-    shard: Option<&str>,
+    shard: Option<&'a str>,
     resume: bool,
     jobs: usize,
-    out: &Path,
-) -> anyhow::Result<()> {
+    out: &'a Path,
+    /// The figure and its metric.
+    plot: Option<(&'a Path, Option<&'a str>)>,
+}
+
+/// `dronecoil sweep`.
+fn sweep(a: SweepArgs) -> anyhow::Result<()> {
+    let SweepArgs {
+        world,
+        set,
+        sampling,
+        shard,
+        resume,
+        jobs,
+        out,
+        plot,
+    } = a;
     let sets = set
         .iter()
         .map(|g| crate::io::sweep::parse_set(g).map_err(anyhow::Error::msg))
@@ -466,6 +496,14 @@ fn sweep(
         println!("  … {} more rows", rows.len() - 64);
     }
     println!("  wrote {}", crate::io::sweep::csv_path(out).display());
+    if let Some((png, key)) = plot {
+        let key = match key {
+            Some(k) => k.to_string(),
+            None => default_metric(rows),
+        };
+        crate::io::plot::sweep_bars(rows, &key, png)?;
+        println!("  wrote {} ({key})", png.display());
+    }
     if outcome.stopped > 0 {
         anyhow::bail!(
             "sweep stopped (interrupted) with {} of its {} runs not done: `--resume` runs them",
@@ -474,6 +512,18 @@ fn sweep(
         );
     }
     Ok(())
+}
+
+/// The metric a sweep's figure shows by default: the first vehicle's height-estimate error
+/// (a bench's mean, Table II's column), or its position tracking.
+fn default_metric(rows: &[crate::io::sweep::SweepRow]) -> String {
+    let keys: Vec<&String> = rows.iter().flat_map(|r| r.metrics.keys()).collect();
+    for want in ["z_est_mean_err_m", "z_est_rmsd_m", "position_track_rmse_m"] {
+        if let Some(k) = keys.iter().find(|k| k.ends_with(&format!(".{want}"))) {
+            return (*k).clone();
+        }
+    }
+    "steps".into()
 }
 
 /// One row of a sweep on the terminal.
@@ -685,18 +735,28 @@ pub fn run() -> anyhow::Result<()> {
             resume,
             jobs,
             out,
-        } => sweep(
-            &world,
-            &set,
-            samples.map(|n| Sampling {
+            plot,
+            plot_metric,
+        } => sweep(SweepArgs {
+            world: &world,
+            set: &set,
+            sampling: samples.map(|n| Sampling {
                 samples: n,
                 seed: sample_seed,
             }),
-            shard.as_deref(),
+            shard: shard.as_deref(),
             resume,
             jobs,
-            &out,
-        )?,
+            out: &out,
+            plot: plot.as_deref().map(|p| (p, plot_metric.as_deref())),
+        })?,
+        Command::Plot { run_dir, out } => {
+            let out = out.unwrap_or_else(|| run_dir.join("figures"));
+            crate::io::run::check_writable(&out)?;
+            for p in crate::io::plot::plot_run(&run_dir, &out)? {
+                println!("  wrote {}", p.display());
+            }
+        }
         Command::SweepMerge { dirs, out } => sweep_merge(&dirs, &out)?,
         Command::Identify {
             timeseries,

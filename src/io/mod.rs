@@ -6,6 +6,8 @@ pub mod csv;
 #[cfg(feature = "cli")]
 pub(crate) mod fonts;
 pub mod metrics;
+#[cfg(feature = "cli")]
+pub mod plot;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod run;
