@@ -109,3 +109,52 @@ fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
     }
     assert!(!counts.contains_key("/world/quad4/base"));
 }
+
+#[test]
+fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let count_views = |world: &str, overrides: &[(&str, &str)]| {
+        let world = common::load(world, overrides);
+        let rrd = dir.path().join("bp.rrd");
+        let opts = RunOptions {
+            record: Some(rrd.clone()),
+            ..Default::default()
+        };
+        assert!(run(&world, &opts).unwrap().error.is_none());
+        let bp = dronecoil::io::record::blueprint_entities(&rrd).unwrap();
+        assert!(bp.iter().any(|e| e.contains("viewport")), "{bp:?}");
+        // The recording's own entities are not in the blueprint, and vice versa.
+        let data = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+        assert!(
+            data.keys()
+                .all(|k| !k.contains("viewport") && !k.contains("/view/"))
+        );
+        // One view is `/view/<id>` and entities below it (its contents, its properties).
+        let ids: std::collections::BTreeSet<&str> = bp
+            .iter()
+            .filter_map(|e| e.strip_prefix("/view/"))
+            .map(|rest| rest.split('/').next().unwrap_or(rest))
+            .collect();
+        ids.len()
+    };
+    // A bench: the 3D view, height and attitude, four rotor plots.
+    assert_eq!(
+        count_views("bench_pad_offset.toml", &[("duration_s", "0.05")]),
+        1 + 2 + 4
+    );
+    // A quadrotor with battery and link: plus power, battery, position error and three link plots.
+    assert_eq!(
+        count_views("quad_hover_pad.toml", &[("duration_s", "0.05")]),
+        1 + 2 + 4 + 6
+    );
+    // A fleet of three: an overview (every height, the contacts) and a tab each.
+    let fleet = count_views(
+        "quad_hover_pad.toml",
+        &[
+            ("duration_s", "0.05"),
+            ("vehicle.quad.count", "3"),
+            ("coil.table.enabled", "false"),
+        ],
+    );
+    assert_eq!(fleet, 1 + 2 + 3 * (2 + 4 + 6));
+}

@@ -1,6 +1,8 @@
 //! Inputs and outputs of runs: the runner, the observers (per-vehicle CSV from column tables,
 //! metrics, the Rerun recording) and parameter sweeps on rayon.
 
+#[cfg(feature = "rerun")]
+pub mod blueprint;
 pub mod columns;
 pub mod csv;
 #[cfg(feature = "cli")]

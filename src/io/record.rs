@@ -15,6 +15,9 @@
 //! - `events/contacts` — a text entry for each contact episode that involves a vehicle, when it
 //!   starts (the impulse is in `metrics.json`).
 //!
+//! The file starts with its blueprint ([`super::blueprint`]): the 3D view and one tab of
+//! grouped time series per vehicle.
+//!
 //! rerun uses its own glam; everything crosses here as plain `f32` arrays.
 
 use crate::error::{Error, Result};
@@ -216,6 +219,7 @@ impl Recorder {
             std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
         }
         let rec = rerun::RecordingStreamBuilder::new("dronecoil")
+            .with_blueprint(super::blueprint::blueprint(sim))
             .save(path)
             .map_err(|e| rec_err(path, e))?;
         let e = |r: Logged| r.map_err(|e| rec_err(path, e));
@@ -425,7 +429,10 @@ pub fn entity_row_counts(path: &Path) -> Result<std::collections::BTreeMap<Strin
     let decoder = DecoderApp::decode_eager(reader).map_err(|e| rec_err(path, e))?;
     for msg in decoder {
         let msg = msg.map_err(|e| rec_err(path, e))?;
-        if let rerun::log::LogMsg::ArrowMsg(_, arrow) = msg {
+        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg {
+            if store.kind() != rerun::StoreKind::Recording {
+                continue;
+            }
             let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
             if chunk.is_static() {
                 counts.entry(chunk.entity_path().to_string()).or_insert(0);
@@ -435,4 +442,24 @@ pub fn entity_row_counts(path: &Path) -> Result<std::collections::BTreeMap<Strin
         }
     }
     Ok(counts)
+}
+
+/// The entity paths of the blueprint stored in an `.rrd` file (`viewport`, `container/<id>`,
+/// `view/<id>`, panels), decoded with rerun's own decoder.
+pub fn blueprint_entities(path: &Path) -> Result<std::collections::BTreeSet<String>> {
+    use rerun::external::re_log_encoding::DecoderApp;
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let decoder =
+        DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| rec_err(path, e))?;
+    let mut out = std::collections::BTreeSet::new();
+    for msg in decoder {
+        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))? {
+            if store.kind() == rerun::StoreKind::Blueprint {
+                let chunk =
+                    rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
+                out.insert(chunk.entity_path().to_string());
+            }
+        }
+    }
+    Ok(out)
 }
