@@ -453,12 +453,11 @@ pub fn blueprint_entities(path: &Path) -> Result<std::collections::BTreeSet<Stri
         DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| rec_err(path, e))?;
     let mut out = std::collections::BTreeSet::new();
     for msg in decoder {
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))? {
-            if store.kind() == rerun::StoreKind::Blueprint {
-                let chunk =
-                    rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
-                out.insert(chunk.entity_path().to_string());
-            }
+        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))?
+            && store.kind() == rerun::StoreKind::Blueprint
+        {
+            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
+            out.insert(chunk.entity_path().to_string());
         }
     }
     Ok(out)
