@@ -577,8 +577,13 @@ fn sweep_merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
     crate::io::run::check_writable(out)?;
     let path = csv_path(out);
     write_csv(&path, &report.rows)?;
-    let m0 = Manifest::read(&dirs[0])?;
-    Manifest { shard: None, ..m0 }.write(out)?;
+    if let Some(m) = &report.manifest {
+        Manifest {
+            shard: None,
+            ..m.clone()
+        }
+        .write(out)?;
+    }
     println!(
         "merged {} folders: {} of {} runs, wrote {}",
         dirs.len(),

@@ -16,8 +16,8 @@ use serde::{Deserialize, Serialize};
 /// The generator of every noise stream.
 pub type NoiseRng = rand_chacha::ChaCha8Rng;
 
-/// FNV-1a, 64 bit: a fixed, documented hash of a name.
-fn fnv1a64(bytes: &[u8]) -> u64 {
+/// FNV-1a, 64 bit: a fixed, documented hash of a name (also the sweep's case fingerprint).
+pub(crate) fn fnv1a64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= u64::from(*b);

@@ -14,3 +14,17 @@ pub mod plot;
 pub mod record;
 pub mod run;
 pub mod sweep;
+
+use crate::error::{Error, Result};
+
+/// Reads a JSON file that dronecoil wrote (`metrics.json`, `sweep.json`); a parse error names the
+/// file, line and column.
+pub(crate) fn read_json<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T> {
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    serde_json::from_str(&text).map_err(|e| Error::Toml {
+        path: path.to_path_buf(),
+        line: e.line(),
+        column: e.column(),
+        message: e.to_string(),
+    })
+}

@@ -49,7 +49,7 @@ fn draw_err(path: &Path, e: String) -> Error {
 
 /// Draws every figure of the run in `run_dir` into `out_dir`; returns the files written.
 pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
-    let world_metrics = read_json(&run_dir.join("metrics.json"))?;
+    let world_metrics = crate::io::read_json::<serde_json::Value>(&run_dir.join("metrics.json"))?;
     let names: Vec<String> = world_metrics["vehicles"]
         .as_array()
         .map(|v| {
@@ -69,7 +69,9 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
     let mut fleet: Vec<(String, Columns)> = Vec::new();
     for name in &names {
         let c = Columns::read(&run_dir.join(name).join("timeseries.csv"))?;
-        let metrics = read_json(&run_dir.join(name).join("metrics.json")).unwrap_or_default();
+        let metrics =
+            crate::io::read_json::<serde_json::Value>(&run_dir.join(name).join("metrics.json"))
+                .unwrap_or_default();
         let dir = out_dir.join(name);
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         written.extend(vehicle_figures(name, &c, &metrics, &dir)?);
@@ -82,16 +84,6 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
         written.push(p);
     }
     Ok(written)
-}
-
-fn read_json(path: &Path) -> Result<serde_json::Value> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| Error::Toml {
-        path: path.to_path_buf(),
-        line: e.line(),
-        column: e.column(),
-        message: e.to_string(),
-    })
 }
 
 fn vehicle_figures(

@@ -151,11 +151,8 @@ pub fn run_sweep(world: &Path, cases: &[Case], opts: &SweepOptions) -> Result<Sw
         Vec::new()
     };
     manifest.write(dir)?;
-    let todo: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|r| !kept.iter().any(|k| k.run == *r))
-        .collect();
+    let done: std::collections::BTreeSet<usize> = kept.iter().map(|k| k.run).collect();
+    let todo: Vec<usize> = mine.iter().copied().filter(|r| !done.contains(r)).collect();
     let resumed = kept.len();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(opts.jobs)

@@ -62,17 +62,15 @@ pub struct Manifest {
 impl Manifest {
     /// The manifest of `cases` of `world`, for `shard`.
     pub fn new(world: &Path, cases: &[Case], shard: Option<Shard>) -> Self {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+        // Each case's `key=value\n` lines, then a record separator (0x1e).
+        let mut bytes = Vec::new();
         for c in cases {
             for (k, v) in c {
-                for b in k.bytes().chain([b'=']).chain(v.bytes()).chain([b'\n']) {
-                    h ^= u64::from(b);
-                    h = h.wrapping_mul(0x0000_0100_0000_01b3);
-                }
+                bytes.extend_from_slice(format!("{k}={v}\n").as_bytes());
             }
-            h ^= 0x1e;
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
+            bytes.push(0x1e);
         }
+        let h = crate::drive::sensor::fnv1a64(&bytes);
         Self {
             world: world.to_path_buf(),
             runs_total: cases.len(),
@@ -91,14 +89,7 @@ impl Manifest {
 
     /// Reads `DIR/sweep.json`.
     pub fn read(dir: &Path) -> Result<Self> {
-        let path = manifest_path(dir);
-        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
-        serde_json::from_str(&text).map_err(|e| Error::Toml {
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
-            path,
-        })
+        crate::io::read_json(&manifest_path(dir))
     }
 }
 
@@ -221,6 +212,8 @@ pub struct MergeReport {
     pub duplicates: Vec<(usize, Vec<PathBuf>)>,
     /// Runs in the whole sweep.
     pub runs_total: usize,
+    /// The first folder's manifest (of the whole sweep once its shard is cleared).
+    pub manifest: Option<Manifest>,
 }
 
 /// Joins the shard folders `dirs` (each with `sweep.csv` and `sweep.json`) into the rows of the
@@ -267,9 +260,10 @@ pub fn merge(dirs: &[PathBuf]) -> Result<MergeReport> {
                 .or_insert((row, vec![dir.clone()]));
         }
     }
-    let runs_total = first.map_or(0, |(_, m)| m.runs_total);
+    let runs_total = first.as_ref().map_or(0, |(_, m)| m.runs_total);
     let mut report = MergeReport {
         runs_total,
+        manifest: first.map(|(_, m)| m),
         missing: (0..runs_total)
             .filter(|r| !by_run.contains_key(r))
             .collect(),
