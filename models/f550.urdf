@@ -9,6 +9,8 @@
   motor of 56 g with a 13 g propeller) = 2.7325 kg. The rotors are fixed to the body and lumped
   into one rigid body. Collision shape: one 0.82 m × 0.82 m × 0.07 m box over the body and the
   propeller discs. Constants that URDF cannot hold are in f550.toml, keyed by link name.
+  Visuals: boxes for the frame, a translucent disc per rotor and the two-blade propeller mesh of
+  quadrotor.urdf scaled to R = 0.127 m (its 12x3.8 planform and twist stand in for the 1045's).
   Rotor numbering (seen from above): k = 1…6 at 30° + 60°·(k − 1) from +x; spins alternate.
 -->
 <robot name="f550">
@@ -60,6 +62,7 @@
   <link name="rotor1">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 0.0"/><geometry><mesh filename="meshes/propeller_ccw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
   <joint name="rotor2_mount" type="fixed">
@@ -69,6 +72,7 @@
   <link name="rotor2">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 0.4"/><geometry><mesh filename="meshes/propeller_cw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
   <joint name="rotor3_mount" type="fixed">
@@ -78,6 +82,7 @@
   <link name="rotor3">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 0.8"/><geometry><mesh filename="meshes/propeller_ccw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
   <joint name="rotor4_mount" type="fixed">
@@ -87,6 +92,7 @@
   <link name="rotor4">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 1.2"/><geometry><mesh filename="meshes/propeller_cw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
   <joint name="rotor5_mount" type="fixed">
@@ -96,6 +102,7 @@
   <link name="rotor5">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 1.6"/><geometry><mesh filename="meshes/propeller_ccw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
   <joint name="rotor6_mount" type="fixed">
@@ -105,6 +112,7 @@
   <link name="rotor6">
     <inertial><mass value="0.07"/><inertia ixx="3e-5" ixy="0" ixz="0" iyy="3e-5" iyz="0" izz="5e-5"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.127" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 2.0"/><geometry><mesh filename="meshes/propeller_cw.stl" scale="0.127 0.127 0.127"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.014" length="0.025"/></geometry></visual>
   </link>
 

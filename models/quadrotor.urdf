@@ -10,6 +10,9 @@
   Collision shape: one 0.66 m × 0.66 m × 0.07 m box over the body and the propeller discs (for
   contacts between vehicles and with the world). The rotors are fixed to the body; dronecoil lumps them into one rigid body (exact mass
   properties), so the vehicle is a single free body in rapier.
+  Visuals: boxes for the frame, a translucent disc per rotor (the disc the ground effect sees)
+  and a two-blade propeller mesh (meshes/propeller_ccw.stl or _cw.stl by the rotor's spin, unit
+  radius scaled to R = 0.1524 m; made by meshes/make_propeller.py).
   Rotor numbering (seen from above): 1 front-left (+x, +y), 2 rear-left (−x, +y),
   3 rear-right (−x, −y), 4 front-right (+x, −y); spins alternate.
 -->
@@ -46,6 +49,7 @@
   <link name="rotor1">
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 0.0"/><geometry><mesh filename="meshes/propeller_ccw.stl" scale="0.1524 0.1524 0.1524"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
   </link>
 
@@ -56,6 +60,7 @@
   <link name="rotor2">
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 0.5"/><geometry><mesh filename="meshes/propeller_cw.stl" scale="0.1524 0.1524 0.1524"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
   </link>
 
@@ -66,6 +71,7 @@
   <link name="rotor3">
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 1.0"/><geometry><mesh filename="meshes/propeller_ccw.stl" scale="0.1524 0.1524 0.1524"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
   </link>
 
@@ -76,6 +82,7 @@
   <link name="rotor4">
     <inertial><mass value="0.1"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1.5e-4"/></inertial>
     <visual><origin xyz="0 0 0.012" rpy="0 0 0"/><geometry><cylinder radius="0.1524" length="0.004"/></geometry></visual>
+    <visual><origin xyz="0 0 0.016" rpy="0 0 1.5"/><geometry><mesh filename="meshes/propeller_cw.stl" scale="0.1524 0.1524 0.1524"/></geometry></visual>
     <visual><origin xyz="0 0 0" rpy="0 0 0"/><geometry><cylinder radius="0.021" length="0.025"/></geometry></visual>
   </link>
 

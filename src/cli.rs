@@ -34,6 +34,11 @@ enum Command {
         /// Write a Rerun recording here.
         #[arg(long)]
         record: Option<PathBuf>,
+        /// Stream the recording live to a running Rerun viewer (default
+        /// rerun+http://127.0.0.1:9876/proxy, where `rerun` listens); with nothing listening
+        /// there, a warning and the run goes on with its files.
+        #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+        connect: Option<String>,
         /// Override the world's duration, s.
         #[arg(long)]
         duration: Option<f64>,
@@ -666,6 +671,21 @@ pub fn interrupted() -> bool {
     STOP.get().is_some_and(|f| f.load(Ordering::SeqCst))
 }
 
+/// Whether a viewer listens at `url` (an error in a build without recordings).
+fn viewer_reachable(url: &str) -> anyhow::Result<()> {
+    #[cfg(feature = "rerun")]
+    {
+        crate::io::record::probe_viewer(url)?;
+        Ok(())
+    }
+    #[cfg(not(feature = "rerun"))]
+    {
+        anyhow::bail!(
+            "cannot stream to {url}: this build has no recording support (cargo feature `rerun` is off)"
+        )
+    }
+}
+
 /// Parses the command line and runs the command.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
@@ -674,6 +694,7 @@ pub fn run() -> anyhow::Result<()> {
             world,
             out,
             record,
+            connect,
             duration,
             seed,
             set,
@@ -688,9 +709,17 @@ pub fn run() -> anyhow::Result<()> {
             }
             let w = load(&world, &overrides)?;
             warn(&w);
+            let connect = connect.and_then(|url| match viewer_reachable(&url) {
+                Ok(()) => Some(url),
+                Err(e) => {
+                    eprintln!("warning: {e:#}; the run goes on without streaming");
+                    None
+                }
+            });
             let opts = RunOptions {
                 out_dir: Some(out.clone()),
                 record: record.clone(),
+                connect: connect.clone(),
                 progress: std::io::stderr().is_terminal(),
                 threads,
                 stop: Some(stop_flag()),
@@ -713,6 +742,12 @@ pub fn run() -> anyhow::Result<()> {
             );
             if let Some(r) = &record {
                 println!("  wrote {}", r.display());
+            }
+            if let Some(url) = connect.as_ref().filter(|_| outcome.warnings.is_empty()) {
+                println!("  streamed to {url}");
+            }
+            for w in &outcome.warnings {
+                eprintln!("warning: {w}");
             }
             if let Some(e) = outcome.error {
                 return Err(e).context(format!("{}: run stopped", world.display()));

@@ -96,6 +96,14 @@ pub enum Error {
         /// What failed.
         message: String,
     },
+    /// No Rerun viewer could be reached to stream to.
+    #[error("viewer {url}: {message}")]
+    Viewer {
+        /// The viewer's gRPC URL.
+        url: String,
+        /// What failed.
+        message: String,
+    },
 }
 
 /// The library's result type.

@@ -345,3 +345,66 @@ fn nonsense_that_runs_is_warned_with_field_value_and_limit() {
         );
     }
 }
+
+#[test]
+fn urdf_meshes_must_exist_be_a_known_format_and_have_a_positive_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    common::copy_models(dir.path());
+    let urdf = dir.path().join("models/quadrotor.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let mesh_line = |t: &str, needle: &str| t.lines().position(|l| l.contains(needle)).unwrap() + 1;
+    let load = |t: &str| {
+        std::fs::write(&urdf, t).unwrap();
+        dronecoil::config::model::Model::load(&urdf).map(|_| ())
+    };
+    // The shipped model loads with its meshes.
+    load(&text).unwrap();
+    for (broken, needle, says) in [
+        (
+            text.replacen("\"meshes/propeller_ccw.stl", "\"meshes/missing.stl", 1),
+            "meshes/missing.stl",
+            "no such file",
+        ),
+        (
+            text.replacen("\"meshes/propeller_ccw.stl", "\"meshes/propeller.dae", 1),
+            "meshes/propeller.dae",
+            "mesh format `dae`",
+        ),
+        (
+            text.replacen(
+                "\"meshes/propeller_ccw.stl",
+                "\"package://quad/meshes/propeller_ccw.stl",
+                1,
+            ),
+            "package://",
+            "package:// URIs",
+        ),
+        (
+            text.replacen(
+                "scale=\"0.1524 0.1524 0.1524\"",
+                "scale=\"0.1524 0 0.1524\"",
+                1,
+            ),
+            "scale=\"0.1524 0 0.1524\"",
+            "scale must be finite and > 0",
+        ),
+    ] {
+        let line = mesh_line(&broken, needle);
+        let e = match load(&broken) {
+            Ok(()) => panic!("{needle}: loaded"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            e.contains(&format!("quadrotor.urdf:{line}")) && e.contains(says),
+            "line {line}: {e}"
+        );
+    }
+    // A file:// URI and an absolute path are read as paths.
+    let abs = dir.path().join("models/meshes/propeller_ccw.stl");
+    load(&text.replacen(
+        "\"meshes/propeller_ccw.stl",
+        &format!("\"file://{}", abs.display()),
+        1,
+    ))
+    .unwrap();
+}

@@ -59,13 +59,17 @@ pub fn path(rel: &str) -> PathBuf {
 
 /// Copies `models/` into `dir` so a test can break a file without touching the real one.
 pub fn copy_models(dir: &Path) {
-    let src = root().join("models");
-    let dst = dir.join("models");
-    std::fs::create_dir_all(&dst).unwrap();
-    for e in std::fs::read_dir(src).unwrap() {
-        let e = e.unwrap();
-        if e.file_type().unwrap().is_file() {
-            std::fs::copy(e.path(), dst.join(e.file_name())).unwrap();
+    fn copy_tree(src: &Path, dst: &Path) {
+        std::fs::create_dir_all(dst).unwrap();
+        for e in std::fs::read_dir(src).unwrap() {
+            let e = e.unwrap();
+            let to = dst.join(e.file_name());
+            if e.file_type().unwrap().is_dir() {
+                copy_tree(&e.path(), &to);
+            } else {
+                std::fs::copy(e.path(), to).unwrap();
+            }
         }
     }
+    copy_tree(&root().join("models"), &dir.join("models"));
 }

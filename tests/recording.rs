@@ -113,7 +113,7 @@ fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
 #[test]
 fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehicle() {
     let dir = tempfile::tempdir().unwrap();
-    let count_views = |world: &str, overrides: &[(&str, &str)]| {
+    let views = |world: &str, overrides: &[(&str, &str)]| {
         let world = common::load(world, overrides);
         let rrd = dir.path().join("bp.rrd");
         let opts = RunOptions {
@@ -130,25 +130,54 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
                 .all(|k| !k.contains("viewport") && !k.contains("/view/"))
         );
         // One view is `/view/<id>` and entities below it (its contents, its properties).
-        let ids: std::collections::BTreeSet<&str> = bp
+        let ids: std::collections::BTreeSet<String> = bp
             .iter()
             .filter_map(|e| e.strip_prefix("/view/"))
-            .map(|rest| rest.split('/').next().unwrap_or(rest))
+            .map(|rest| rest.split('/').next().unwrap_or(rest).to_string())
             .collect();
-        ids.len()
+        let names = dronecoil::io::record::blueprint_view_names(&rrd).unwrap();
+        (ids.len(), names)
     };
-    // A bench: the 3D view, height and attitude, four rotor plots.
-    assert_eq!(
-        count_views("bench_pad_offset.toml", &[("duration_s", "0.05")]),
-        1 + 2 + 4
+    let has = |names: &std::collections::BTreeSet<String>, want: &[&str]| {
+        for w in want {
+            assert!(names.contains(*w), "no view named {w:?} in {names:?}");
+        }
+    };
+    // A bench: the 3D view and its legend, height and attitude, four rotor plots.
+    let (n, names) = views("bench_pad_offset.toml", &[("duration_s", "0.05")]);
+    assert_eq!(n, 2 + 2 + 4);
+    has(
+        &names,
+        &[
+            "world",
+            "legend",
+            "height z [m]",
+            "attitude [rad]",
+            "rotor current [A]",
+            "rotor thrust [N]",
+            "ground-effect factor",
+            "rotor height [m]",
+        ],
     );
-    // A quadrotor with battery and link: plus power, battery, position error and three link plots.
-    assert_eq!(
-        count_views("quad_hover_pad.toml", &[("duration_s", "0.05")]),
-        1 + 2 + 4 + 6
+    // A quadrotor with battery and link: plus power, state of charge, battery current,
+    // position error and three link plots.
+    let (n, names) = views("quad_hover_pad.toml", &[("duration_s", "0.05")]);
+    assert_eq!(n, 2 + 2 + 4 + 7);
+    has(
+        &names,
+        &[
+            "power drawn [W]",
+            "state of charge",
+            "battery current [A]",
+            "position error [m]",
+            "coupling k",
+            "link efficiency",
+            "link power [W]",
+        ],
     );
-    // A fleet of three: an overview (every height, the contacts) and a tab each.
-    let fleet = count_views(
+    // A fleet of three: an overview (every height, every state of charge, the contacts) and a
+    // tab each.
+    let (n, names) = views(
         "quad_hover_pad.toml",
         &[
             ("duration_s", "0.05"),
@@ -156,5 +185,146 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ("coil.table.enabled", "false"),
         ],
     );
-    assert_eq!(fleet, 1 + 2 + 3 * (2 + 4 + 6));
+    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 7));
+    has(
+        &names,
+        &[
+            "every vehicle's height z [m]",
+            "every vehicle's state of charge",
+            "contacts",
+        ],
+    );
+}
+
+#[test]
+fn the_recording_draws_windings_meshes_trails_and_a_coupling_map_per_pad() {
+    use dronecoil::io::record::{COUPLING_MAP_POINTS, component_instance_counts};
+    let world = common::load(
+        "quad_patrol.toml",
+        &[
+            ("duration_s", "8.0"),
+            ("output.record_decimation", "20"),
+            ("coil.table.enabled", "false"),
+        ],
+    );
+    let pads = world.spec.coil.as_ref().unwrap().transmitter.len();
+    assert!(pads >= 2);
+    let dir = tempfile::tempdir().unwrap();
+    let rrd = dir.path().join("patrol.rrd");
+    let opts = RunOptions {
+        record: Some(rrd.clone()),
+        ..Default::default()
+    };
+    assert!(run(&world, &opts).unwrap().error.is_none());
+    let c = component_instance_counts(&rrd).unwrap();
+    let get = |e: &str, comp: &str| c.get(e).and_then(|m| m.get(comp)).copied();
+    // Each pad: its windings (one closed strip per turn) and its coupling map, a grid of
+    // COUPLING_MAP_POINTS² coloured vertices in two triangles per cell.
+    let turns = |file: &str| {
+        let coil = dronecoil::wpt::coil::Coil::load(&common::root().join(file)).unwrap();
+        coil.turns.len()
+    };
+    let n = COUPLING_MAP_POINTS;
+    for pad in &world.spec.coil.as_ref().unwrap().transmitter {
+        let w = format!("/world/coils/{}", pad.name);
+        assert_eq!(
+            get(&w, "LineStrips3D:strips"),
+            Some(turns("models/coils/paper_tx.toml")),
+            "{w}"
+        );
+        let m = format!("{w}/coupling_map");
+        assert_eq!(get(&m, "Mesh3D:vertex_positions"), Some(n * n), "{m}");
+        assert_eq!(get(&m, "Mesh3D:vertex_colors"), Some(n * n), "{m}");
+        assert_eq!(
+            get(&m, "Mesh3D:triangle_indices"),
+            Some(2 * (n - 1) * (n - 1)),
+            "{m}"
+        );
+    }
+    // The receiver's windings ride on the body.
+    assert_eq!(
+        get("/world/quad/base/receiver_coil", "LineStrips3D:strips"),
+        Some(turns("models/coils/paper_rx.toml"))
+    );
+    // Four propeller meshes (one per rotor, lumped into the body).
+    let meshes = c
+        .iter()
+        .filter(|(e, m)| e.starts_with("/world/quad/base/visual") && m.contains_key("Asset3D:blob"))
+        .count();
+    assert_eq!(meshes, 4);
+    // The trail: one strip per logged step (8 s every 20 ms, and t = 0).
+    let logged = 8000 / 20 + 1;
+    assert_eq!(
+        get("/world/quad/trail", "LineStrips3D:strips"),
+        Some(logged)
+    );
+    let rows = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    assert_eq!(rows.get("/world/quad/trail").copied(), Some(logged));
+    // The legend says what the colours mean.
+    assert_eq!(get("/legend", "TextDocument:text"), Some(1));
+}
+
+#[test]
+fn coupling_map_matches_maxwell_at_the_centre_and_neumann_off_it() {
+    use dronecoil::wpt::coil::{Coil, Turn};
+    use dronecoil::wpt::inductance::{circle_polyline, maxwell_coaxial, neumann_polylines};
+    let root = common::root();
+    let tx = Coil::load(&root.join("models/coils/paper_tx.toml")).unwrap();
+    let rx = Coil::load(&root.join("models/coils/paper_rx.toml")).unwrap();
+    let (gap, n) = (0.1, 21);
+    let map = dronecoil::wpt::map::CouplingMap::build(&tx, &rx, gap, 0.3, n);
+    let l = (tx.inductance_h * rx.inductance_h).sqrt();
+    let circles = |c: &Coil| -> Vec<(f64, f64)> {
+        c.turns
+            .iter()
+            .map(|t| match *t {
+                Turn::Circle { radius_m, z_m } => (radius_m, z_m),
+                _ => panic!("the paper's coils are circular"),
+            })
+            .collect()
+    };
+    // Centre: Maxwell's closed form for coaxial circles, summed over the turn pairs.
+    let centre: f64 = circles(&tx)
+        .iter()
+        .flat_map(|&(ra, za)| {
+            circles(&rx)
+                .into_iter()
+                .map(move |(rb, zb)| maxwell_coaxial(ra, rb, gap + zb - za))
+        })
+        .sum::<f64>()
+        / l;
+    let k_centre = map.k[(n / 2) * n + n / 2];
+    assert!(
+        (k_centre / centre.abs() - 1.0).abs() < 1e-9,
+        "{k_centre} vs {centre}"
+    );
+    // Off the axis: the Neumann double integral over polygons of each turn pair.
+    for (i, j) in [(12, 13), (14, 10), (17, 3)] {
+        let [x, y] = map.xy(i, j);
+        let mut m = 0.0;
+        for (ra, za) in circles(&tx) {
+            let a = circle_polyline(ra, za, 720);
+            for (rb, zb) in circles(&rx) {
+                let b: Vec<_> = circle_polyline(rb, zb, 720)
+                    .into_iter()
+                    .map(|p| p + rapier3d::na::Vector3::new(x, y, gap))
+                    .collect();
+                m += neumann_polylines(&a, &b);
+            }
+        }
+        let k = map.k[j * n + i];
+        assert!(
+            (k - (m / l).abs()).abs() < 2e-4 * centre.abs(),
+            "({x:.2}, {y:.2}): map {k}, Neumann {}",
+            m / l
+        );
+    }
+    // The peak is over the centre, and the grid is symmetric under (x, y) → (−x, −y).
+    assert_eq!(map.k_max(), k_centre);
+    for j in 0..n {
+        for i in 0..n {
+            let d = map.k[j * n + i] - map.k[(n - 1 - j) * n + (n - 1 - i)];
+            assert!(d.abs() <= 1e-9 * k_centre, "({i}, {j})");
+        }
+    }
 }

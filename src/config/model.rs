@@ -180,6 +180,28 @@ impl Model {
                 }
             }
         }
+        for link in &self.robot.links {
+            for v in &link.visual {
+                if let urdf_rs::Geometry::Mesh { filename, scale } = &v.geometry {
+                    let invalid = |message: String| Error::Invalid {
+                        path: self.urdf_path.clone(),
+                        line: find_line(urdf_src, &format!("filename=\"{filename}\""))
+                            .or_else(|| find_line(urdf_src, &format!("name=\"{}\"", link.name))),
+                        field: format!("link `{}` visual mesh", link.name),
+                        message,
+                    };
+                    resolve_mesh(&self.urdf_path, filename).map_err(invalid)?;
+                    if let Some(s) = scale
+                        && s.iter().any(|v| !(v.is_finite() && *v > 0.0))
+                    {
+                        return Err(invalid(format!(
+                            "scale must be finite and > 0, got {:?}",
+                            [s[0], s[1], s[2]]
+                        )));
+                    }
+                }
+            }
+        }
         let side_err = |field: String, message: String| Error::Invalid {
             path: self.sidecar_path.clone(),
             line: toml_util::locate(side_src, &field),
@@ -337,6 +359,37 @@ pub fn non_negative(v: f64) -> std::result::Result<(), String> {
     } else {
         Err(format!("must be finite and ≥ 0, got {v}"))
     }
+}
+
+/// Mesh formats a recording can show (rerun's `Asset3D`).
+pub const MESH_EXTENSIONS: [&str; 4] = ["stl", "obj", "glb", "gltf"];
+
+/// The file of a URDF `<mesh filename>`: a path relative to the URDF's folder, or absolute, or a
+/// `file://` URI; `package://` URIs are refused (there is no ROS package path to resolve them),
+/// as are missing files and formats other than [`MESH_EXTENSIONS`].
+pub fn resolve_mesh(urdf_path: &Path, filename: &str) -> std::result::Result<PathBuf, String> {
+    if filename.starts_with("package://") {
+        return Err(format!(
+            "`{filename}`: package:// URIs are not resolved; give a path relative to the URDF"
+        ));
+    }
+    let rel = filename.strip_prefix("file://").unwrap_or(filename);
+    let dir = urdf_path.parent().unwrap_or_else(|| Path::new("."));
+    let path = dir.join(rel);
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    if !MESH_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(format!(
+            "`{filename}`: mesh format `{ext}` is not one of {MESH_EXTENSIONS:?}"
+        ));
+    }
+    if !path.is_file() {
+        return Err(format!("`{filename}`: no such file ({})", path.display()));
+    }
+    Ok(path)
 }
 
 fn find_line(src: &str, needle: &str) -> Option<usize> {

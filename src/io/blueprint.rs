@@ -1,16 +1,21 @@
 //! The recording's default Rerun blueprint, saved in the `.rrd` before the data: a large 3D
-//! view of the world on the left; on the right one tab per vehicle (the first
-//! [`MAX_VEHICLE_TABS`]) with its time series grouped by question — height with its reference
-//! and estimate; attitude; the rotors (current, thrust, ground-effect factor, height, speed);
-//! power, battery and link. A fleet adds an overview tab with every vehicle's height, and the
-//! contact events. It is sent as the active blueprint (`with_blueprint`): sent only as the
-//! default (`with_default_blueprint`), the 0.36.3 viewer opened a 30 s fleet recording in its
-//! own heuristic grid; a user's layout changes are still theirs once the file is open.
+//! view of the world on the left above a short legend (what its colours and lengths mean); on
+//! the right one tab per vehicle (the first [`MAX_VEHICLE_TABS`]) with its time series grouped
+//! by question — height with its reference and estimate; attitude; the rotors (current, thrust,
+//! ground-effect factor, height, speed); power, battery and link. A fleet adds an overview tab
+//! with every vehicle's height and state of charge, and the contact events.
+//!
+//! It is sent as the active blueprint (`with_blueprint`): sent only as the default
+//! (`with_default_blueprint`), the 0.36.3 viewer opened a 30 s fleet recording in its own
+//! heuristic grid; a user's layout changes are still theirs once the file is open. The time
+//! series show the whole run (rerun 0.36.3's Rust blueprint API sets no visible time range on
+//! a view), and a multirotor's trail is its own entity holding the last few seconds.
 
 use crate::sim::Simulation;
+use rerun::blueprint::components::PanelState;
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Grid, Horizontal, Spatial3DView, Tabs, TextLogView, TimeSeriesView,
-    Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial3DView,
+    Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 
 /// Vehicles that get a tab of their own (the rest are in the overview and the 3D view).
@@ -46,7 +51,11 @@ fn vehicle_tab(name: &str, has_link: bool, multirotor: bool) -> ContainerLike {
     let mut energy = Vec::new();
     if multirotor {
         energy.push(series("power drawn [W]".into(), [e("power_draw_w")]));
-        energy.push(series("battery".into(), [e("battery")]));
+        energy.push(series("state of charge".into(), [e("soc")]));
+        energy.push(series(
+            "battery current [A]".into(),
+            [e("battery_current_a")],
+        ));
         energy.push(series("position error [m]".into(), [e("position_error_m")]));
     }
     if has_link {
@@ -72,19 +81,34 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
     let vehicles = sim.vehicles();
     let mut tabs: Vec<ContainerLike> = Vec::new();
     if vehicles.len() > 1 {
+        let mut rows = vec![series(
+            "every vehicle's height z [m]".into(),
+            vehicles.iter().map(|v| format!("signals/{}/z_m", v.name())),
+        )];
+        let mut shares = vec![3.0];
+        let with_battery: Vec<String> = vehicles
+            .iter()
+            .filter(|v| v.as_multirotor().is_some_and(|q| q.batteries().is_some()))
+            .map(|v| format!("signals/{}/soc", v.name()))
+            .collect();
+        if !with_battery.is_empty() {
+            rows.push(series(
+                "every vehicle's state of charge".into(),
+                with_battery,
+            ));
+            shares.push(2.0);
+        }
+        rows.push(
+            TextLogView::new("contacts")
+                .with_contents(["events/**".to_string()])
+                .into(),
+        );
+        shares.push(1.0);
         tabs.push(
-            Vertical::new([
-                series(
-                    "every vehicle's height z [m]".into(),
-                    vehicles.iter().map(|v| format!("signals/{}/z_m", v.name())),
-                ),
-                TextLogView::new("contacts")
-                    .with_contents(["events/**".to_string()])
-                    .into(),
-            ])
-            .with_row_shares([3.0, 1.0])
-            .with_name("fleet")
-            .into(),
+            Vertical::new(rows)
+                .with_row_shares(shares)
+                .with_name("fleet")
+                .into(),
         );
     }
     for v in vehicles.iter().take(MAX_VEHICLE_TABS) {
@@ -97,8 +121,17 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
     let world = Spatial3DView::new("world")
         .with_origin("world")
         .with_contents(["world/**".to_string()]);
+    let legend = TextDocumentView::new("legend").with_contents(["legend".to_string()]);
+    let left = Vertical::new([world.into(), legend.into()]).with_row_shares([0.8, 0.2]);
     Blueprint::new(
-        Horizontal::new([world.into(), Tabs::new(tabs).into()]).with_column_shares([0.55, 0.45]),
+        Horizontal::new([left.into(), Tabs::new(tabs).into()]).with_column_shares([0.55, 0.45]),
     )
     .with_auto_views(false)
+    .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+    .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+    .with_time_panel(
+        TimePanel::new()
+            .with_state(PanelState::Collapsed)
+            .with_timeline("sim_time"),
+    )
 }

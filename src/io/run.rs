@@ -25,6 +25,11 @@ pub struct RunOptions {
     pub out_dir: Option<PathBuf>,
     /// The `.rrd` recording to write.
     pub record: Option<PathBuf>,
+    /// Stream the recording to the viewer listening at this gRPC URL
+    /// (`rerun+http://HOST:PORT/proxy`; [`crate::io::record::DEFAULT_VIEWER_URL`] for one on
+    /// this machine). With nothing listening there the run is refused before it starts. Needs
+    /// the `rerun` feature.
+    pub connect: Option<String>,
     /// Show a progress bar (only drawn on a terminal).
     pub progress: bool,
     /// Threads for the per-vehicle stages (1: the caller's; 0: every core).
@@ -39,6 +44,7 @@ impl Default for RunOptions {
         Self {
             out_dir: None,
             record: None,
+            connect: None,
             progress: false,
             threads: 1,
             stop: None,
@@ -56,6 +62,9 @@ pub struct RunOutcome {
     pub vehicles: Vec<(String, VehicleMetrics)>,
     /// The error that stopped the run early, if any.
     pub error: Option<Error>,
+    /// What went wrong without stopping the run or losing its files (a viewer that stopped
+    /// listening).
+    pub warnings: Vec<String>,
 }
 
 impl RunOutcome {
@@ -125,6 +134,10 @@ pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
         let dir = rec.parent().filter(|d| !d.as_os_str().is_empty());
         check_writable(dir.unwrap_or(Path::new(".")))?;
     }
+    #[cfg(feature = "rerun")]
+    if let Some(url) = &opts.connect {
+        super::record::probe_viewer(url)?;
+    }
     let mut sim = Simulation::new(world)?;
     sim.set_threads(opts.threads)?;
     run_simulation(world, &mut sim, opts)
@@ -153,14 +166,23 @@ pub fn run_simulation(
         }
     }
     #[cfg(feature = "rerun")]
-    let mut recorder = match &opts.record {
-        Some(p) => Some(super::record::Recorder::create(p, sim)?),
-        None => None,
+    let mut recorder = if opts.record.is_some() || opts.connect.is_some() {
+        let sinks = super::record::Sinks {
+            file: opts.record.as_deref(),
+            viewer_url: opts.connect.as_deref(),
+        };
+        Some(super::record::Recorder::create(
+            &sinks,
+            sim,
+            Some(world.spec.metrics.target_gap_m),
+        )?)
+    } else {
+        None
     };
     #[cfg(not(feature = "rerun"))]
-    if let Some(p) = &opts.record {
+    if opts.record.is_some() || opts.connect.is_some() {
         return Err(Error::Recording {
-            path: p.clone(),
+            path: opts.record.clone().unwrap_or_default(),
             message: "this build has no recording support (cargo feature `rerun` is off)".into(),
         });
     }
@@ -216,10 +238,12 @@ pub fn run_simulation(
     for c in &mut csvs {
         c.flush()?;
     }
+    // The recording is finished before the metrics are written, and its error (a file that
+    // could not be flushed) is returned after them, so that nothing else is lost.
     #[cfg(feature = "rerun")]
-    if let Some(r) = recorder {
-        r.finish()?;
-    }
+    let recorded = recorder.map(|r| r.finish());
+    #[cfg(not(feature = "rerun"))]
+    let recorded: Option<Result<Vec<String>>> = None;
     let vehicles: Vec<(String, VehicleMetrics)> = sim
         .vehicles()
         .iter()
@@ -233,10 +257,12 @@ pub fn run_simulation(
             m.write(&dir.join(name).join("metrics.json"))?;
         }
     }
+    let warnings = recorded.transpose()?.unwrap_or_default();
     Ok(RunOutcome {
         metrics,
         vehicles,
         error,
+        warnings,
     })
 }
 

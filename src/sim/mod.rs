@@ -130,19 +130,10 @@ impl Simulation {
 
     /// Spins every vehicle up to hover and takes the first samples.
     fn start(&mut self) {
-        let g = -self.physics.gravity.z as f64;
         let weights: Vec<f64> = self
             .vehicles
             .iter()
-            .map(|v| {
-                v.bodies()
-                    .iter()
-                    .map(|b| &self.physics.bodies[b.handle])
-                    .filter(|b| b.is_dynamic())
-                    .map(|b| b.mass() as f64)
-                    .sum::<f64>()
-                    * g
-            })
+            .map(|v| self.vehicle_weight_n(v))
             .collect();
         let ctx = StepCtx::new(
             &self.physics.bodies,
@@ -399,6 +390,23 @@ impl Simulation {
     /// The world's static boxes (ground and `[[static_box]]`).
     pub fn statics(&self) -> &[StaticBox] {
         &self.scene.boxes
+    }
+
+    /// Weight of a vehicle's moving bodies (its dynamic bodies' masses times g), N.
+    pub fn vehicle_weight_n(&self, v: &Vehicle) -> f64 {
+        let g = -self.physics.gravity.z as f64;
+        v.bodies()
+            .iter()
+            .map(|b| &self.physics.bodies[b.handle])
+            .filter(|b| b.is_dynamic())
+            .map(|b| b.mass() as f64)
+            .sum::<f64>()
+            * g
+    }
+
+    /// The coupling coefficient at which a pad is energised for a receiver (none without pads).
+    pub fn coupling_threshold(&self) -> Option<f64> {
+        self.pads.as_ref().map(|p| p.k_on())
     }
 
     /// The world's transmitter pads.

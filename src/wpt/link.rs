@@ -253,6 +253,11 @@ impl Pads {
         })
     }
 
+    /// The coupling coefficient at which a pad is energised for a receiver.
+    pub fn k_on(&self) -> f64 {
+        self.spec.k_on
+    }
+
     /// The pose table between the `i`-th pad's coil and the receiver coil `rx` at `rx_path`,
     /// built on first use (none for non-circular coils or with the table off).
     fn table(&mut self, i: usize, rx: &Coil, rx_path: &Path) -> Option<Arc<MutualTable>> {

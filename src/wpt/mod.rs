@@ -6,3 +6,4 @@ pub mod circuit;
 pub mod coil;
 pub mod inductance;
 pub mod link;
+pub mod map;

@@ -17,7 +17,7 @@ pub struct BodyInfo {
     pub name: String,
     /// rapier handle.
     pub handle: RigidBodyHandle,
-    /// Visual boxes and cylinders of the link, in the link frame.
+    /// Visuals of the link (primitives and meshes), in the link frame.
     pub visuals: Vec<Visual>,
 }
 
@@ -43,6 +43,24 @@ pub enum Visual {
         radius_m: f64,
         /// Length, m.
         length_m: f64,
+    },
+    /// Sphere.
+    Sphere {
+        /// Offset from the link origin, m.
+        offset_m: [f64; 3],
+        /// Radius, m.
+        radius_m: f64,
+    },
+    /// A mesh file (STL, OBJ, glTF), scaled per axis.
+    Mesh {
+        /// Offset from the link origin, m.
+        offset_m: [f64; 3],
+        /// Orientation in the link frame, quaternion `[x, y, z, w]`.
+        rotation_xyzw: [f64; 4],
+        /// The mesh file, resolved against the URDF's folder.
+        path: std::path::PathBuf,
+        /// Scale per axis (the URDF's `scale`, 1 when absent).
+        scale: [f64; 3],
     },
 }
 
@@ -199,6 +217,21 @@ fn visuals_of(model: &Model, link: &str) -> Vec<Visual> {
                     radius_m: *radius,
                     length_m: *length,
                 }),
+                urdf_rs::Geometry::Sphere { radius } => Some(Visual::Sphere {
+                    offset_m,
+                    radius_m: *radius,
+                }),
+                // Validated when the model was loaded (`Model::validate`).
+                urdf_rs::Geometry::Mesh { filename, scale } => {
+                    crate::config::model::resolve_mesh(&model.urdf_path, filename)
+                        .ok()
+                        .map(|path| Visual::Mesh {
+                            offset_m,
+                            rotation_xyzw,
+                            path,
+                            scale: scale.map_or([1.0; 3], |s| [s[0], s[1], s[2]]),
+                        })
+                }
                 _ => None,
             }
         })
