@@ -103,11 +103,29 @@ fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
             format!("/world/{q}/thrust/rotor4"),
             format!("/signals/{q}/z_m"),
             format!("/signals/{q}/roll_rad"),
+            // The fleet overview's line of each vehicle.
+            format!("/fleet/{q}/z_m"),
         ] {
             assert_eq!(counts.get(&e).copied(), Some(logged), "{e}: {counts:?}");
         }
     }
     assert!(!counts.contains_key("/world/quad4/base"));
+    // A single vehicle has no overview lines.
+    let single = common::load(
+        "swarm_hover.toml",
+        &[("duration_s", "0.02"), ("vehicle.quad.count", "1")],
+    );
+    let rrd1 = dir.path().join("one.rrd");
+    let opts = RunOptions {
+        record: Some(rrd1.clone()),
+        ..Default::default()
+    };
+    run(&single, &opts).unwrap();
+    let counts = dronecoil::io::record::entity_row_counts(&rrd1).unwrap();
+    assert!(
+        counts.keys().all(|k| !k.starts_with("/fleet/")),
+        "{counts:?}"
+    );
 }
 
 #[test]

@@ -8,11 +8,13 @@
 //! It is sent as the active blueprint (`with_blueprint`): sent only as the default
 //! (`with_default_blueprint`), the 0.36.3 viewer opened a 30 s fleet recording in its own
 //! heuristic grid; a user's layout changes are still theirs once the file is open. The time
+//! panel follows the latest data (a live run as it goes, a file from its end: press play or
+//! drag the cursor to go back); the blueprint and selection panels start collapsed. The time
 //! series show the whole run (rerun 0.36.3's Rust blueprint API sets no visible time range on
 //! a view), and a multirotor's trail is its own entity holding the last few seconds.
 
 use crate::sim::Simulation;
-use rerun::blueprint::components::PanelState;
+use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial3DView,
     Tabs, TextDocumentView, TextLogView, TimePanel, TimeSeriesView, Vertical,
@@ -83,13 +85,13 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
     if vehicles.len() > 1 {
         let mut rows = vec![series(
             "every vehicle's height z [m]".into(),
-            vehicles.iter().map(|v| format!("signals/{}/z_m", v.name())),
+            vehicles.iter().map(|v| format!("fleet/{}/z_m", v.name())),
         )];
         let mut shares = vec![3.0];
         let with_battery: Vec<String> = vehicles
             .iter()
             .filter(|v| v.as_multirotor().is_some_and(|q| q.batteries().is_some()))
-            .map(|v| format!("signals/{}/soc", v.name()))
+            .map(|v| format!("fleet/{}/soc", v.name()))
             .collect();
         if !with_battery.is_empty() {
             rows.push(series(
@@ -132,6 +134,7 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
     .with_time_panel(
         TimePanel::new()
             .with_state(PanelState::Collapsed)
-            .with_timeline("sim_time"),
+            .with_timeline("sim_time")
+            .with_play_state(PlayState::Following),
     )
 }

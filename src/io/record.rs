@@ -19,6 +19,8 @@
 //!   quantity one line per rotor: `current_a` (true and measured), `thrust_n`, `ge_factor`,
 //!   `rotor_height_m`, `omega_rad_s`; with a receiver `coupling_k`, `efficiency`, `power_w`;
 //!   with a battery `soc`, `battery_current_a`, `power_draw_w`;
+//! - in a world of several vehicles, `fleet/<vehicle>/z_m` and `fleet/<vehicle>/soc`: its
+//!   height and state of charge as one line named after it, for the fleet overview;
 //! - `events/contacts` — a text entry for each contact episode that involves a vehicle, when it
 //!   starts (the impulse is in `metrics.json`); `legend` — what the 3D view's colours and
 //!   lengths mean.
@@ -56,6 +58,9 @@ struct VehicleRec {
     signals: String,
     estimator: bool,
     trail: Option<Trail>,
+    /// `fleet/<name>` in a world of several vehicles: its height (and state of charge) as one
+    /// line named after it, for the fleet overview.
+    fleet: Option<String>,
 }
 
 /// The recent positions of a multirotor.
@@ -190,6 +195,7 @@ fn log_vehicle_static(
     sim: &Simulation,
     v: &Vehicle,
 ) -> Result<VehicleRec> {
+    let fleet = (sim.vehicles().len() > 1).then(|| format!("fleet/{}", v.name()));
     let name = v.name();
     let e = |r: Logged| r.map_err(|e| rec_err(Path::new(name), e));
     let mut body_paths = Vec::new();
@@ -276,6 +282,18 @@ fn log_vehicle_static(
             &rerun::SeriesLines::new().with_names(names),
         ))?;
     }
+    if let Some(f) = &fleet {
+        e(rec.log_static(
+            format!("{f}/z_m"),
+            &rerun::SeriesLines::new().with_names([name]),
+        ))?;
+        if v.as_multirotor().is_some_and(|q| q.batteries().is_some()) {
+            e(rec.log_static(
+                format!("{f}/soc"),
+                &rerun::SeriesLines::new().with_names([name]),
+            ))?;
+        }
+    }
     let share_n = sim.vehicle_weight_n(v) / n.max(1) as f64;
     Ok(VehicleRec {
         body_paths,
@@ -290,6 +308,7 @@ fn log_vehicle_static(
         signals,
         estimator,
         trail,
+        fleet,
     })
 }
 
@@ -686,6 +705,9 @@ fn log_vehicle(
                         .take(k),
                 ),
             )?;
+            if let Some(f) = &vr.fleet {
+                rec.log(format!("{f}/z_m"), &rerun::Scalars::single(s.z_m))?;
+            }
         }
         SampleRef::Multirotor(s) => {
             rec.log(
@@ -704,6 +726,12 @@ fn log_vehicle(
                 sig("pitch_rad"),
                 &rerun::Scalars::new([s.rpy_rad[1], s.pitch_est_rad].into_iter().take(k - 1)),
             )?;
+            if let Some(f) = &vr.fleet {
+                rec.log(format!("{f}/z_m"), &rerun::Scalars::single(s.position_m[2]))?;
+                if v.as_multirotor().is_some_and(|q| q.batteries().is_some()) {
+                    rec.log(format!("{f}/soc"), &rerun::Scalars::single(s.soc))?;
+                }
+            }
             rec.log(
                 sig("roll_rad"),
                 &rerun::Scalars::new([s.rpy_rad[0], s.roll_est_rad].into_iter().take(k - 1)),
