@@ -21,9 +21,21 @@ fn png_size(path: &Path) -> (u32, u32) {
     (be(16), be(20))
 }
 
-/// A drawn figure compresses to far more than a blank one (≈ 5 kB at this size).
+/// The variance of a figure's grey levels (0–255): a blank or single-colour image has none; a
+/// white figure with axes, text and lines has hundreds.
+fn pixel_variance(path: &Path) -> f64 {
+    let img = image::open(path).unwrap().to_luma8();
+    let n = img.pixels().len() as f64;
+    let mean = img.pixels().map(|p| f64::from(p.0[0])).sum::<f64>() / n;
+    img.pixels()
+        .map(|p| (f64::from(p.0[0]) - mean).powi(2))
+        .sum::<f64>()
+        / n
+}
+
+/// A drawn figure: well above the variance of a blank page, and of a page with only a frame.
 fn drawn(path: &Path) -> bool {
-    std::fs::metadata(path).unwrap().len() > 20_000
+    pixel_variance(path) > 100.0
 }
 
 #[test]
@@ -71,6 +83,34 @@ fn a_run_and_a_fleet_are_drawn_per_vehicle_with_an_overview() {
     let (w, h) = png_size(&figs.join("states.png").with_file_name("quad1/states.png"));
     assert_eq!((w, h), (1200, 660), "two panels");
     assert!(drawn(&figs.join("fleet.png")) && drawn(&figs.join("fleet_tracks.png")));
+
+    // A blank page is not taken for a figure.
+    let blank = tmp.path().join("blank.png");
+    image::GrayImage::from_pixel(1200, 660, image::Luma([255]))
+        .save(&blank)
+        .unwrap();
+    assert!(!drawn(&blank));
+
+    // A run cut short (its CSV only a header) or truncated mid-row: the file and line named.
+    let csv = run.join("quad1/timeseries.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap().to_string();
+    for (broken, line) in [
+        (format!("{header}\n"), 2),
+        (
+            text[..text.len() / 2].to_string(),
+            text[..text.len() / 2].lines().count(),
+        ),
+    ] {
+        std::fs::write(&csv, &broken).unwrap();
+        let bad = bin().arg("plot").arg(&run).output().unwrap();
+        assert!(!bad.status.success());
+        let err = String::from_utf8_lossy(&bad.stderr);
+        assert!(
+            err.contains(&format!("timeseries.csv:{line}")) && !err.contains("panicked"),
+            "line {line}: {err}"
+        );
+    }
 
     // Not a run: the missing file is named.
     let empty = tmp.path().join("empty");

@@ -68,7 +68,11 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     let mut fleet: Vec<(String, Columns)> = Vec::new();
     for name in &names {
-        let c = Columns::read(&run_dir.join(name).join("timeseries.csv"))?;
+        let csv = run_dir.join(name).join("timeseries.csv");
+        let c = Columns::read(&csv)?;
+        if c.get("t_s").is_none() {
+            return Err(Error::invalid(csv, "t_s", "no time column in the header"));
+        }
         let metrics =
             crate::io::read_json::<serde_json::Value>(&run_dir.join(name).join("metrics.json"))
                 .unwrap_or_default();
@@ -93,11 +97,7 @@ fn vehicle_figures(
     dir: &Path,
 ) -> Result<Vec<PathBuf>> {
     let Some(t) = c.get("t_s") else {
-        return Err(Error::invalid(
-            dir.join("timeseries.csv"),
-            "t_s",
-            "no time column",
-        ));
+        unreachable!("plot_run checks the time column of {name} before drawing into {dir:?}")
     };
     let mut out = Vec::new();
     let bench = c.get("x_m").is_none();

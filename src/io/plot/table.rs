@@ -11,7 +11,7 @@ pub struct Columns {
 }
 
 impl Columns {
-    /// Reads `path` (a header, then rows of numbers; an empty cell is NaN).
+    /// Reads `path` (a header, then at least two rows of numbers; an empty cell is NaN).
     pub fn read(path: &Path) -> Result<Self> {
         let bad = |line: u64, m: String| Error::Invalid {
             path: path.to_path_buf(),
@@ -33,6 +33,13 @@ impl Columns {
             for (col, cell) in values.iter_mut().zip(rec.iter()) {
                 col.push(cell.trim().parse().unwrap_or(f64::NAN));
             }
+        }
+        let rows = values.first().map_or(0, Vec::len);
+        if rows < 2 {
+            return Err(bad(
+                rows as u64 + 2,
+                format!("{rows} rows of data: a figure needs at least 2 (a run cut short?)"),
+            ));
         }
         Ok(Self { names, values })
     }
