@@ -53,6 +53,12 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         threads: usize,
     },
+    /// Show the pose-table cache (where it is, its files), or clear it.
+    Cache {
+        /// Delete the cached tables.
+        #[arg(long)]
+        clear: bool,
+    },
     /// Validate a world and its models without running it.
     Check {
         /// The world file.
@@ -686,6 +692,51 @@ fn viewer_reachable(url: &str) -> anyhow::Result<()> {
     }
 }
 
+/// `dronecoil cache [--clear]`.
+fn cache(clear: bool) -> anyhow::Result<()> {
+    let Some(dir) = crate::wpt::cache::cache_dir() else {
+        println!("the pose-table cache is off (DRONECOIL_CACHE_DIR=off, or no home folder)");
+        return Ok(());
+    };
+    let mut files: Vec<(PathBuf, u64)> = match std::fs::read_dir(&dir) {
+        Ok(d) => d
+            .filter_map(|e| e.ok())
+            .map(|e| e.path())
+            .filter(|p| {
+                p.file_name()
+                    .and_then(|n| n.to_str())
+                    .is_some_and(|n| n.starts_with("mutual-"))
+            })
+            .map(|p| {
+                let len = std::fs::metadata(&p).map_or(0, |m| m.len());
+                (p, len)
+            })
+            .collect(),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+        Err(e) => return Err(e).with_context(|| format!("{}", dir.display())),
+    };
+    files.sort();
+    let bytes: u64 = files.iter().map(|(_, n)| n).sum();
+    println!(
+        "{}: {} pose tables, {:.1} kB (table version {})",
+        dir.display(),
+        files.len(),
+        bytes as f64 / 1e3,
+        crate::wpt::cache::TABLE_VERSION
+    );
+    if clear {
+        for (p, _) in &files {
+            std::fs::remove_file(p).with_context(|| format!("{}", p.display()))?;
+        }
+        println!("  cleared");
+    } else {
+        for (p, n) in &files {
+            println!("  {} ({:.1} kB)", p.display(), *n as f64 / 1e3);
+        }
+    }
+    Ok(())
+}
+
 /// Parses the command line and runs the command.
 pub fn run() -> anyhow::Result<()> {
     let cli = Cli::parse();
@@ -838,6 +889,7 @@ pub fn run() -> anyhow::Result<()> {
             tilt_rad,
             csv,
         } => coupling(&world, vehicle.as_deref(), &gap, offset_m, tilt_rad, csv)?,
+        Command::Cache { clear } => cache(clear)?,
         Command::Check { world } => {
             let w = load(&world, &[])?;
             warn(&w);

@@ -138,9 +138,16 @@ pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
     if let Some(url) = &opts.connect {
         super::record::probe_viewer(url)?;
     }
+    let built = Instant::now();
     let mut sim = Simulation::new(world)?;
     sim.set_threads(opts.threads)?;
-    run_simulation(world, &mut sim, opts)
+    let build_time_s = built.elapsed().as_secs_f64();
+    let mut outcome = run_simulation(world, &mut sim, opts)?;
+    outcome.metrics.build_time_s = build_time_s;
+    if let Some(dir) = &opts.out_dir {
+        outcome.metrics.write(&dir.join("metrics.json"))?;
+    }
+    Ok(outcome)
 }
 
 /// Creates `dir` if needed and checks that a file can be written in it.
@@ -279,6 +286,13 @@ fn world_metrics(
     } else {
         0.0
     };
+    use crate::wpt::cache::TableSource;
+    let count = |k: TableSource| {
+        sim.coupling_table_sources()
+            .iter()
+            .filter(|s| **s == k)
+            .count()
+    };
     let mut fleet = FleetTotals::default();
     for (_, m) in vehicles {
         if let VehicleMetrics::Multirotor(q) = m {
@@ -300,6 +314,10 @@ fn world_metrics(
         collisions: sim.contacts(),
         nonfinite_seen: vehicles.iter().any(|(_, m)| m.nonfinite_seen()),
         fleet,
+        build_time_s: 0.0,
+        coupling_tables_built: count(TableSource::Built),
+        coupling_tables_from_disk: count(TableSource::Disk),
+        coupling_tables_from_memory: count(TableSource::Memory),
     }
 }
 

@@ -409,6 +409,12 @@ impl Simulation {
         self.pads.as_ref().map(|p| p.k_on())
     }
 
+    /// How each pose table of this world was obtained (built, from the disk cache, from
+    /// memory), in the order they were needed.
+    pub fn coupling_table_sources(&self) -> &[crate::wpt::cache::TableSource] {
+        self.pads.as_ref().map_or(&[][..], |p| &p.table_sources)
+    }
+
     /// The world's transmitter pads.
     pub fn pads(&self) -> &[Pad] {
         self.pads.as_ref().map_or(&[][..], |p| &p.pads)

@@ -517,6 +517,22 @@ impl MutualTable {
         Some(m)
     }
 
+    /// A table from its values (gap-major, then offset, then tilt), or `None` when their
+    /// number does not match the axes.
+    pub fn from_values(gap: Axis, offset: Axis, tilt: Axis, values: Vec<f64>) -> Option<Self> {
+        (values.len() == gap.len() * offset.len() * tilt.len()).then_some(Self {
+            gap,
+            offset,
+            tilt,
+            values,
+        })
+    }
+
+    /// The values, gap-major, then offset, then tilt, H.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
     /// Entries.
     pub fn len(&self) -> usize {
         self.values.len()

@@ -166,6 +166,8 @@ pub struct Pads {
     pub pads: Vec<Pad>,
     spec: CoilWorldSpec,
     tables: HashMap<(PathBuf, PathBuf), Option<Arc<MutualTable>>>,
+    /// How each pose table of this world was obtained, in the order they were needed.
+    pub table_sources: Vec<crate::wpt::cache::TableSource>,
     /// Steps between evaluations.
     pub every_steps: u64,
 }
@@ -249,6 +251,7 @@ impl Pads {
             pads,
             spec: spec.clone(),
             tables: HashMap::new(),
+            table_sources: Vec::new(),
             every_steps,
         })
     }
@@ -273,13 +276,13 @@ impl Pads {
                         .all(|t| matches!(t, crate::wpt::coil::Turn::Circle { .. }))
                 };
                 (spec.enabled && circular(&tx.coil)).then(|| {
-                    Arc::new(MutualTable::build(
+                    let (table, source) = crate::wpt::cache::table(
                         &tx.coil,
                         rx,
-                        spec.gap_m,
-                        spec.offset_m,
-                        spec.tilt_rad,
-                    ))
+                        [spec.gap_m, spec.offset_m, spec.tilt_rad],
+                    );
+                    self.table_sources.push(source);
+                    table
                 })
             })
             .clone()

@@ -1,7 +1,8 @@
 //! Wireless power: coils as parry polylines with their inductances (Neumann, Maxwell, the loop
-//! vector potential), pose tables, the series–series resonant circuit, and the links between
-//! the world's pads and each vehicle's receiver.
+//! vector potential), pose tables and their cache, the series–series resonant circuit, the
+//! links between the world's pads and each vehicle's receiver, and the coupling map.
 
+pub mod cache;
 pub mod circuit;
 pub mod coil;
 pub mod inductance;

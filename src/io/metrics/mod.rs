@@ -228,6 +228,15 @@ pub struct WorldMetrics {
     pub nonfinite_seen: bool,
     /// Fleet totals.
     pub fleet: FleetTotals,
+    /// Wall-clock time to build the simulation (the pose tables included), s; 0 when the
+    /// caller built it.
+    pub build_time_s: f64,
+    /// Pose tables integrated for this run.
+    pub coupling_tables_built: usize,
+    /// Pose tables read from the disk cache ([`crate::wpt::cache`]).
+    pub coupling_tables_from_disk: usize,
+    /// Pose tables already in the process's memory (an earlier run of a sweep).
+    pub coupling_tables_from_memory: usize,
 }
 
 impl WorldMetrics {
@@ -253,6 +262,19 @@ impl WorldMetrics {
                 "  fleet energy     {:>12.1} kJ drawn, {:.1} kJ received\n",
                 self.fleet.energy_drawn_j / 1e3,
                 self.fleet.energy_received_j / 1e3
+            ));
+        }
+        let tables = self.coupling_tables_built
+            + self.coupling_tables_from_disk
+            + self.coupling_tables_from_memory;
+        if tables > 0 {
+            s.push_str(&format!(
+                "  pose tables      {:>12}   ({} built, {} from the cache, {} from memory; set-up {:.2} s)\n",
+                tables,
+                self.coupling_tables_built,
+                self.coupling_tables_from_disk,
+                self.coupling_tables_from_memory,
+                self.build_time_s
             ));
         }
         if let Some(e) = &self.error {

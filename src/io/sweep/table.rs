@@ -28,12 +28,16 @@ pub struct SweepRow {
     pub error: Option<String>,
 }
 
-/// Columns that measure the machine, not the simulation: they differ between runs of the
-/// same world.
-pub const TIMING_COLUMNS: [&str; 3] = [
+/// Columns that measure the machine and its cache, not the simulation: they differ between
+/// runs of the same world (and between shards: each process builds or loads its tables).
+pub const TIMING_COLUMNS: [&str; 7] = [
     "wall_time_s",
     "steps_per_second",
     "vehicle_steps_per_second",
+    "build_time_s",
+    "coupling_tables_built",
+    "coupling_tables_from_disk",
+    "coupling_tables_from_memory",
 ];
 
 /// `DIR/sweep.csv`.
