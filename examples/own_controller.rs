@@ -1,11 +1,14 @@
 //! A user's own controller on the rotor speeds flies the quadrotor down onto the charging height
 //! over a pad: the built-in controller is off (`command_rotor_speeds`), the program reads the
 //! vehicle's state each millisecond and closes an altitude PD plus attitude PDs itself, mixing
-//! them to the four rotors. The link's coupling and received power are printed as it goes.
+//! them to the four rotors. The pad's inverter regulates its current while the receiver's
+//! charger fills the quadrotor's pack (an equivalent-circuit 4S pack); the coupling, the power
+//! into the pack and the charger's mode are printed as it goes.
 //!
 //! `cargo run --release --example own_controller`
 
 use dronecoil::config::world::StaticBoxSpec;
+use dronecoil::wpt::charger::ChargerSpec;
 use dronecoil::wpt::link::{CoilWorldSpec, ReceiverSpec};
 use dronecoil::{Simulation, VehicleSpec, World, WorldSpec};
 
@@ -13,8 +16,9 @@ fn main() -> Result<(), dronecoil::Error> {
     let root: &std::path::Path = env!("CARGO_MANIFEST_DIR").as_ref();
     // One pad on a 3 cm slab, the paper's coil pair; a quadrotor 0.6 m above it.
     let coil: CoilWorldSpec = toml::from_str(
-        "k_on = 0.05\n[[transmitter]]\nname = \"pad\"\nfile = \"models/coils/paper_tx.toml\"\n\
-         center_m = [0.0, 0.0, 0.015]\ndrive_voltage_v = 24.0\nhousing_thickness_m = 0.03\n",
+        "k_on = 0.05\n[inverter]\nbus_voltage_v = 48.0\n[[transmitter]]\nname = \"pad\"\n\
+         file = \"models/coils/paper_tx.toml\"\ncenter_m = [0.0, 0.0, 0.015]\n\
+         housing_thickness_m = 0.03\n",
     )
     .map_err(|e| dronecoil::Error::invalid("own_controller.rs", "coil", e.to_string()))?;
     let mut quad = VehicleSpec::new("quad", "models/quadrotor.urdf");
@@ -24,8 +28,15 @@ fn main() -> Result<(), dronecoil::Error> {
         link: "receiver".into(),
         offset_m: [0.0; 3],
         rpy_rad: [0.0; 3],
-        load_ohm: 1.96,
+        load_ohm: None,
+        charger: Some(ChargerSpec::default()),
     });
+    quad.battery = Some(
+        toml::from_str(
+            "model = \"circuit\"\ncells_series = 4\ncapacity_ah = 5.2\ninitial_soc = 0.5",
+        )
+        .map_err(|e| dronecoil::Error::invalid("own_controller.rs", "battery", e.to_string()))?,
+    );
     let mut spec = WorldSpec::new(12.0)
         .with_vehicle(quad)
         .with_static_box(StaticBoxSpec {
@@ -44,7 +55,7 @@ fn main() -> Result<(), dronecoil::Error> {
     let target_z: f64 = 0.155; // body origin for a 0.1 m coil gap
     let mut omega = [0.0; 4];
     let mut integral = 0.0;
-    println!("   t s      z m    gap m       k   P_rx W");
+    println!("   t s      z m    gap m       k  P_pack W  charger");
     while sim.time_s() < 12.0 {
         let Some(q) = sim.vehicle("quad").and_then(|v| v.as_multirotor()) else {
             unreachable!("the world has a multirotor named quad")
@@ -76,10 +87,10 @@ fn main() -> Result<(), dronecoil::Error> {
         sim.command_rotor_speeds("quad", &omega)?;
         sim.step()?;
         if sim.steps() % 1000 == 0 {
-            let link = q_link(&sim);
+            let (gap_m, k, p_w, mode) = q_link(&sim);
             println!(
-                "{:6.2} {:8.4} {:8.4} {:7.4} {:8.1}",
-                s.t_s, s.position_m[2], link.0, link.1, link.2
+                "{:6.2} {:8.4} {:8.4} {:7.4} {:9.1}  {mode}",
+                s.t_s, s.position_m[2], gap_m, k, p_w
             );
         }
     }
@@ -95,8 +106,15 @@ fn main() -> Result<(), dronecoil::Error> {
     Ok(())
 }
 
-fn q_link(sim: &Simulation) -> (f64, f64, f64) {
+/// The link's gap, k, power into the pack and the charger's mode.
+fn q_link(sim: &Simulation) -> (f64, f64, f64, String) {
     sim.vehicle("quad")
         .and_then(|v| v.link())
-        .map_or((f64::NAN, 0.0, 0.0), |l| (l.gap_m, l.k, l.power.load_w))
+        .map_or((f64::NAN, 0.0, 0.0, String::new()), |l| {
+            let mode = l
+                .chain
+                .map(|c| format!("{:?}", c.charger_mode))
+                .unwrap_or_default();
+            (l.gap_m, l.k.abs(), l.power.load_w, mode)
+        })
 }

@@ -229,63 +229,178 @@ fn coupling(
     let (a, b, step) = parse_range(gap)?;
     let (q1, q2) = (tx.quality(), rx.quality());
     let l12 = (tx.inductance_h * rx.inductance_h).sqrt();
+    // A regulated link: the chain at its settings, charging the vehicle's pack at rest.
+    let regulated = spec.inverter.map(|inv| {
+        let charger = receiver.charger.unwrap_or_default();
+        let pack = entry
+            .spec
+            .battery
+            .as_ref()
+            .map(crate::power::onboard::Onboard::from_spec);
+        (inv, charger, pack)
+    });
+    let f_hz = tx.omega_rad_s / std::f64::consts::TAU;
     if csv {
-        println!(
-            "gap_m,offset_m,tilt_rad,mutual_h,k,eta_max,optimal_load_ohm,eta_at_load,p_load_w"
-        );
+        print!("gap_m,offset_m,tilt_rad,mutual_h,m_sign,k,eta_max,");
+        if regulated.is_some() {
+            println!("p_load_w,i1_a,v_dc_v,pad_state,eta_chain");
+        } else {
+            println!("optimal_load_ohm,eta_at_load,p_load_w");
+        }
     } else {
+        let drive = match &regulated {
+            Some((inv, c, _)) => format!(
+                "regulated: bus {} V, I1 ≤ {} A, DC link {} V, CC {} A",
+                inv.bus_voltage_v, inv.current_limit_a, c.dc_link_v, c.cc_current_a
+            ),
+            None => format!(
+                "load {} Ω, {} V",
+                receiver.load_ohm.unwrap_or(f64::NAN),
+                t.drive_voltage_v.unwrap_or(f64::NAN)
+            ),
+        };
         println!(
-            "{} ↔ {}: L1 = {:.2} µH, L2 = {:.2} µH, Q1 = {:.1}, Q2 = {:.1}, f = {:.0} Hz, load {} Ω, {} V",
+            "{} ↔ {}: L1 = {:.2} µH, L2 = {:.2} µH, Q1 = {:.1}, Q2 = {:.1}, f = {:.0} Hz, {drive}",
             tx.spec.name,
             rx.spec.name,
             tx.inductance_h * 1e6,
             rx.inductance_h * 1e6,
             q1,
             q2,
-            rx.omega_rad_s / std::f64::consts::TAU,
-            receiver.load_ohm,
-            t.drive_voltage_v
+            f_hz,
         );
-        println!(
-            "  {:>7} {:>10} {:>8} {:>9} {:>10} {:>9} {:>9}",
-            "gap m", "M µH", "k", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
-        );
+        if regulated.is_some() {
+            println!(
+                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9}",
+                "gap m",
+                "|M| µH",
+                "sign",
+                "|k|",
+                "η_max %",
+                "P_L W",
+                "I1 A",
+                "V_dc V",
+                "pad",
+                "η_chain %"
+            );
+        } else {
+            println!(
+                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>10} {:>9} {:>9}",
+                "gap m", "|M| µH", "sign", "|k|", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
+            );
+        }
     }
     let mut g = a;
     while g <= b + 1e-9 {
         let m = mutual(&tx, &rx, &pose(g, offset_m, tilt_rad));
-        let k = m / l12;
-        let p = wpt::solve(
-            &[wpt::Drive {
-                mutual_h: m,
-                voltage_v: t.drive_voltage_v,
-                r1_ohm: tx.spec.resistance_ohm,
-            }],
-            rx.omega_rad_s,
-            rx.spec.resistance_ohm,
-            receiver.load_ohm,
-        );
-        let (em, ro) = (
-            wpt::eta_max(k, q1, q2),
-            wpt::optimal_load(rx.spec.resistance_ohm, k, q1, q2),
-        );
-        if csv {
-            println!(
-                "{g:.4},{offset_m},{tilt_rad},{m:.6e},{k:.6},{em:.6},{ro:.5},{:.6},{:.4}",
-                p.efficiency, p.load_w
-            );
+        let k = (m / l12).abs();
+        let sign = if m < 0.0 { -1 } else { 1 };
+        let em = wpt::eta_max(k, q1, q2);
+        if let Some((inv, charger, pack)) = &regulated {
+            let s = regulated_point(*inv, *charger, spec.k_on, pack.as_ref(), &tx, &rx, m);
+            let eta = if s.p_bus_w > 0.0 {
+                s.p_battery_in_w / s.p_bus_w
+            } else {
+                0.0
+            };
+            if csv {
+                println!(
+                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{:.4},{:.4},{:.4},{:?},{eta:.6}",
+                    m.abs(),
+                    s.p_battery_in_w,
+                    s.i1_a,
+                    s.v_dc_v,
+                    s.pad_state
+                );
+            } else {
+                println!(
+                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {:>9.2} {:>8.3} {:>8.2} {:>8} {:>9.2}",
+                    m.abs() * 1e6,
+                    em * 100.0,
+                    s.p_battery_in_w,
+                    s.i1_a,
+                    s.v_dc_v,
+                    format!("{:?}", s.pad_state),
+                    eta * 100.0
+                );
+            }
         } else {
-            println!(
-                "  {g:>7.3} {:>10.4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
-                m * 1e6,
-                em * 100.0,
-                p.efficiency * 100.0,
-                p.load_w
+            let (load_ohm, drive_v) = (
+                receiver.load_ohm.unwrap_or(f64::NAN),
+                t.drive_voltage_v.unwrap_or(f64::NAN),
             );
+            let p = wpt::solve(
+                &[wpt::Drive {
+                    mutual_h: m,
+                    voltage_v: drive_v,
+                    r1_ohm: tx.spec.resistance_ohm,
+                }],
+                rx.omega_rad_s,
+                rx.spec.resistance_ohm,
+                load_ohm,
+            );
+            let ro = wpt::optimal_load(rx.spec.resistance_ohm, k, q1, q2);
+            if csv {
+                println!(
+                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{ro:.5},{:.6},{:.4}",
+                    m.abs(),
+                    p.efficiency,
+                    p.load_w
+                );
+            } else {
+                println!(
+                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
+                    m.abs() * 1e6,
+                    em * 100.0,
+                    p.efficiency * 100.0,
+                    p.load_w
+                );
+            }
         }
         g += step;
     }
     Ok(())
+}
+
+/// The regulated chain's steady operating point at mutual inductance `m_h` (after its soft
+/// start), charging `pack` at rest (a pack at its nominal 3.7 V a cell when none is given).
+fn regulated_point(
+    inv: crate::wpt::charger::InverterSpec,
+    charger: crate::wpt::charger::ChargerSpec,
+    k_on: f64,
+    pack: Option<&crate::power::onboard::Onboard>,
+    tx: &crate::wpt::coil::Coil,
+    rx: &crate::wpt::coil::Coil,
+    m_h: f64,
+) -> crate::wpt::charger::ChainSample {
+    use crate::wpt::charger::{BatteryView, CoilData, RegulatedChain};
+    let data = |c: &crate::wpt::coil::Coil| CoilData {
+        r_ohm: c.spec.resistance_ohm,
+        l_h: c.inductance_h,
+        omega0_rad_s: c.omega_rad_s,
+    };
+    let view = pack.and_then(|p| p.view(0.0)).unwrap_or(BatteryView {
+        source_v: 14.8,
+        ocv_v: 14.8,
+        r0_ohm: 0.05,
+        load_a: 0.0,
+        cells_series: 4,
+    });
+    let k = m_h / (tx.inductance_h * rx.inductance_h).sqrt();
+    let mut chain = RegulatedChain::new(inv, charger, k_on, 1);
+    let mut s = Default::default();
+    for _ in 0..3 {
+        s = chain.evaluate(
+            &[m_h],
+            &[k],
+            &[data(tx)],
+            &[0.0],
+            &data(rx),
+            &view,
+            inv.soft_start_s,
+        );
+    }
+    s
 }
 
 fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {

@@ -96,6 +96,16 @@ pub enum Error {
         /// What failed.
         message: String,
     },
+    /// A vehicle's battery could not go on (its cut-off, or a load beyond what it can give).
+    #[error("t = {t_s:.4} s: vehicle `{vehicle}`: {message}")]
+    Battery {
+        /// Simulation time.
+        t_s: f64,
+        /// The vehicle.
+        vehicle: String,
+        /// What happened, with the voltages or powers.
+        message: String,
+    },
     /// No Rerun viewer could be reached to stream to.
     #[error("viewer {url}: {message}")]
     Viewer {

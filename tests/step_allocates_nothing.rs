@@ -6,22 +6,34 @@
 mod common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+// Counted per thread: the tests of this file run side by side, and each counts its own steps.
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
+
+/// Allocations made by this thread so far.
+fn allocations() -> usize {
+    COUNT.try_with(Cell::get).unwrap_or(0)
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        count();
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -62,11 +74,11 @@ fn rapier_alone(model: &dronecoil::config::model::Model) -> usize {
     for _ in 0..200 {
         step(&mut w);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..1000 {
         step(&mut w);
     }
-    ALLOCATIONS.load(Ordering::Relaxed) - before
+    allocations() - before
 }
 
 #[test]
@@ -84,11 +96,11 @@ fn a_thousand_steps_allocate_nothing_beyond_rapiers_own() {
         while sim.time_s() < 6.0 {
             sim.step().unwrap();
         }
-        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        let before = allocations();
         for _ in 0..1000 {
             sim.step().unwrap();
         }
-        let ours = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        let ours = allocations() - before;
         let rapier = rapier_alone(&world.vehicles[0].model);
         assert_eq!(
             ours, rapier,
@@ -107,11 +119,11 @@ fn quadrotor_steps_allocate_nothing_beyond_rapiers_own() {
     for _ in 0..500 {
         sim.step().unwrap();
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..1000 {
         sim.step().unwrap();
     }
-    let ours = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let ours = allocations() - before;
     // rapier alone, one free body of the same mass held in hover.
     use rapier3d::prelude::*;
     let mut w = PhysicsWorld::new();
@@ -133,13 +145,37 @@ fn quadrotor_steps_allocate_nothing_beyond_rapiers_own() {
     for _ in 0..200 {
         step(&mut w);
     }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    let before = allocations();
     for _ in 0..1000 {
         step(&mut w);
     }
-    let rapier = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    let rapier = allocations() - before;
     assert_eq!(
         ours, rapier,
         "quadrotor: {ours} allocations in 1000 steps, rapier alone {rapier}"
+    );
+}
+
+#[test]
+fn the_regulated_charging_chain_allocates_nothing_per_step() {
+    // The bench charging its pack through the pad's regulated inverter: the same allocations
+    // as the bench flying without any link (rapier's own), over the chain's evaluations.
+    let count = |world: &str| {
+        let world = common::load(world, &[("duration_s", "10")]);
+        let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
+        while sim.time_s() < 2.0 {
+            sim.step().unwrap();
+        }
+        let before = allocations();
+        for _ in 0..1000 {
+            sim.step().unwrap();
+        }
+        let n = allocations() - before;
+        (n, rapier_alone(&world.vehicles[0].model))
+    };
+    let (ours, rapier) = count("bench_charge.toml");
+    assert_eq!(
+        ours, rapier,
+        "bench_charge: {ours} allocations in 1000 steps, rapier alone {rapier}"
     );
 }

@@ -326,8 +326,22 @@ pub fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
 #[derive(Debug, Clone, Copy, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BatteryWorldSpec {
+    /// The pack's model: `"law"` (paper 001's eq. 20 in differential form, at a nominal
+    /// voltage) or `"circuit"` (an equivalent circuit with a terminal voltage,
+    /// [`crate::power::pack`]).
+    #[serde(default)]
+    pub model: BatteryModel,
     /// Cells in series.
     pub cells_series: u32,
+    /// Cells in parallel (the circuit model).
+    #[serde(default = "d_one_u")]
+    pub cells_parallel: u32,
+    /// Terminal voltage a cell may fall to under load (the circuit model), V.
+    #[serde(default = "d_cutoff_v")]
+    pub cutoff_cell_v: f64,
+    /// State of charge at the start (the circuit model).
+    #[serde(default = "d_one_f")]
+    pub initial_soc: f64,
     /// Nominal capacity, Ah.
     pub capacity_ah: f64,
     /// Nominal voltage, V (default 3.7 V a cell).
@@ -348,6 +362,23 @@ pub struct BatteryWorldSpec {
 }
 fn d_k() -> f64 {
     0.8
+}
+fn d_one_u() -> u32 {
+    1
+}
+fn d_cutoff_v() -> f64 {
+    3.0
+}
+
+/// `[vehicle.battery] model`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BatteryModel {
+    /// Paper 001's discharge law.
+    #[default]
+    Law,
+    /// The equivalent circuit.
+    Circuit,
 }
 fn d_eta_c() -> f64 {
     0.9

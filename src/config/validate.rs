@@ -175,9 +175,72 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
                 return Err(err(k, format!("must be in (0, 1], got {x}")));
             }
         }
+        if b.cells_parallel == 0 {
+            return Err(err("battery.cells_parallel", "must be ≥ 1".into()));
+        }
+        pos("battery.cutoff_cell_v", b.cutoff_cell_v)?;
+        if !(b.initial_soc > 0.0 && b.initial_soc <= 1.0) {
+            return Err(err(
+                "battery.initial_soc",
+                format!("must be in (0, 1], got {}", b.initial_soc),
+            ));
+        }
     }
+    let regulated = w.spec.coil.as_ref().is_some_and(|c| c.inverter.is_some());
     if let Some(r) = &v.receiver {
-        pos("receiver.load_ohm", r.load_ohm)?;
+        match (r.load_ohm, regulated) {
+            (Some(l), _) => pos("receiver.load_ohm", l)?,
+            (None, false) => {
+                return Err(err(
+                    "receiver.load_ohm",
+                    "an unregulated link needs its load (or give the world a [coil.inverter])"
+                        .into(),
+                ));
+            }
+            (None, true) => {}
+        }
+        if regulated {
+            let c = r.charger.unwrap_or_default();
+            for (k, x) in [
+                ("receiver.charger.dc_link_v", c.dc_link_v),
+                ("receiver.charger.dc_link_min_v", c.dc_link_min_v),
+                ("receiver.charger.cc_current_a", c.cc_current_a),
+                ("receiver.charger.cv_cell_v", c.cv_cell_v),
+                (
+                    "receiver.charger.termination_current_a",
+                    c.termination_current_a,
+                ),
+                ("receiver.charger.recharge_cell_v", c.recharge_cell_v),
+            ] {
+                pos(k, x)?;
+            }
+            if c.diode_drop_v < 0.0 || !c.diode_drop_v.is_finite() {
+                return Err(err("receiver.charger.diode_drop_v", "must be ≥ 0".into()));
+            }
+            if !(c.efficiency > 0.0 && c.efficiency <= 1.0) {
+                return Err(err(
+                    "receiver.charger.efficiency",
+                    format!("must be in (0, 1], got {}", c.efficiency),
+                ));
+            }
+            if c.dc_link_min_v >= c.dc_link_v {
+                return Err(err(
+                    "receiver.charger.dc_link_min_v",
+                    "must be below dc_link_v".into(),
+                ));
+            }
+            match &v.battery {
+                Some(b) if b.model == crate::config::entry::BatteryModel::Circuit => {}
+                _ => {
+                    return Err(err(
+                        "battery",
+                        "a receiver on a regulated link charges a battery with a voltage: give \
+                         the vehicle a [vehicle.battery] with model = \"circuit\""
+                            .into(),
+                    ));
+                }
+            }
+        }
         if r.offset_m.iter().chain(&r.rpy_rad).any(|x| !x.is_finite()) {
             return Err(err(
                 "receiver.offset_m",
@@ -221,8 +284,14 @@ pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> 
                     "a bench follows a `[vehicle.reference]`, not a trajectory",
                 ));
             }
-            if v.battery.is_some() {
-                return Err(err("battery", "a bench is powered from the mains"));
+            if v.battery
+                .is_some_and(|b| b.model != crate::config::entry::BatteryModel::Circuit)
+            {
+                return Err(err(
+                    "battery",
+                    "a bench is powered from the mains; the pack it may carry (charged by its \
+                     receiver) is a model = \"circuit\" pack",
+                ));
             }
             if v.count.is_some_and(|c| c > 1) {
                 return Err(err("count", "a bench is fixed to the world: one per entry"));

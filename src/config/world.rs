@@ -423,7 +423,17 @@ impl World {
             let model = match models.get(&path) {
                 Some(m) => m.clone(),
                 None => {
-                    let m = Arc::new(Model::load(&path)?);
+                    // A model that cannot be read is the world's field at fault, with its line.
+                    let loaded = Model::load(&path).map_err(|e| match e {
+                        Error::Io { path: p, cause } if p == path || !p.exists() => self
+                            .invalid_vehicle(
+                                i,
+                                "model",
+                                format!("cannot read {}: {cause}", p.display()),
+                            ),
+                        e => e,
+                    })?;
+                    let m = Arc::new(loaded);
                     models.insert(path.clone(), m.clone());
                     m
                 }

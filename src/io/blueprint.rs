@@ -28,7 +28,7 @@ fn series(title: String, entities: impl IntoIterator<Item = String>) -> Containe
 }
 
 /// One vehicle's tab.
-fn vehicle_tab(name: &str, has_link: bool, multirotor: bool) -> ContainerLike {
+fn vehicle_tab(name: &str, has_link: bool, multirotor: bool, charger: bool) -> ContainerLike {
     let s = format!("signals/{name}");
     let e = |k: &str| format!("{s}/{k}");
     let mut attitude = vec![e("pitch_rad")];
@@ -65,6 +65,14 @@ fn vehicle_tab(name: &str, has_link: bool, multirotor: bool) -> ContainerLike {
         energy.push(series("link efficiency".into(), [e("efficiency")]));
         energy.push(series("link power [W]".into(), [e("power_w")]));
     }
+    if charger {
+        energy.push(series("charger currents [A]".into(), [e("charger_a")]));
+        energy.push(series("charger voltages [V]".into(), [e("charger_v")]));
+        energy.push(series(
+            "pad state, charger mode".into(),
+            [e("charger_state")],
+        ));
+    }
     if !energy.is_empty() {
         rows.push(Grid::new(energy).with_grid_columns(3).into());
     }
@@ -90,7 +98,7 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
         let mut shares = vec![3.0];
         let with_battery: Vec<String> = vehicles
             .iter()
-            .filter(|v| v.as_multirotor().is_some_and(|q| q.batteries().is_some()))
+            .filter(|v| v.as_multirotor().is_some_and(|q| q.battery().is_some()))
             .map(|v| format!("fleet/{}/soc", v.name()))
             .collect();
         if !with_battery.is_empty() {
@@ -118,6 +126,7 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
             v.name(),
             v.link().is_some(),
             v.as_multirotor().is_some(),
+            v.link().is_some_and(|l| l.chain.is_some()),
         ));
     }
     let world = Spatial3DView::new("world")

@@ -3,6 +3,7 @@
 //! apart.
 
 use crate::sim::{BenchSample, MultirotorSample, RotorSample};
+use crate::wpt::charger::ChainSample;
 use crate::wpt::link::LinkSample;
 
 /// How a column is printed.
@@ -86,6 +87,7 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
     col!("battery_current_a", Float, |s| s.battery_current_a),
     col!("discharged_ah", Precise, |s| s.discharged_ah),
     col!("soc", Float, |s| s.soc),
+    col!("battery_v", Float, |s| s.battery_v),
 ];
 
 /// Each rotor's columns, as `rotor{i}_{name}`.
@@ -106,11 +108,28 @@ pub const ROTOR: &[Column<RotorSample>] = &[
 
 /// The link's columns, for a vehicle with a receiver.
 pub const LINK: &[Column<LinkSample>] = &[
-    col!("k", Float, |l| l.k),
+    col!("k", Float, |l| l.k.abs()),
+    col!("m_sign", Int, |l| if l.mutual_h < 0.0 { -1.0 } else { 1.0 }),
     col!("mutual_h", Float, |l| l.mutual_h),
     col!("gap_m", Float, |l| l.gap_m),
     col!("eta", Float, |l| l.power.efficiency),
     col!("p_received_w", Float, |l| l.power.load_w),
     col!("p_input_w", Float, |l| l.power.input_w),
     col!("pads_energised", Int, |l| f64::from(l.energised)),
+];
+
+/// The regulated chain's columns, for a receiver on a regulated link (`[coil.inverter]`).
+pub const CHAIN: &[Column<ChainSample>] = &[
+    col!("i1_a", Float, |c| c.i1_a),
+    col!("pad_state", Int, |c| f64::from(c.pad_state.code())),
+    col!("v_dc_v", Float, |c| c.v_dc_v),
+    col!("charger_mode", Int, |c| f64::from(c.charger_mode.code())),
+    col!("i_charge_a", Float, |c| c.i_charge_a),
+    col!("p_bus_w", Float, |c| c.p_bus_w),
+    col!("p_pad_w", Float, |c| c.p_pad_w),
+    col!("p_receiver_w", Float, |c| c.p_receiver_w),
+    col!("p_dc_w", Float, |c| c.p_dc_w),
+    col!("p_battery_in_w", Float, |c| c.p_battery_in_w),
+    col!("battery_soc", Float, |c| c.battery_soc),
+    col!("battery_v", Float, |c| c.battery_v),
 ];

@@ -1,7 +1,7 @@
 //! `timeseries.csv` of one vehicle: a buffered writer whose header and rows both come from the
 //! column tables of [`super::columns`]; rows are formatted without allocating.
 
-use super::columns::{BENCH, Column, Format, LINK, MULTIROTOR, ROTOR};
+use super::columns::{BENCH, CHAIN, Column, Format, LINK, MULTIROTOR, ROTOR};
 use crate::error::{Error, Result};
 use crate::sim::{SampleRef, Vehicle};
 use std::fs::File;
@@ -13,6 +13,7 @@ pub struct CsvWriter {
     out: BufWriter<File>,
     path: PathBuf,
     link: bool,
+    chain: bool,
 }
 
 fn cell(o: &mut impl Write, f: Format, v: f64) -> std::io::Result<()> {
@@ -39,6 +40,7 @@ impl CsvWriter {
     pub fn create(path: &Path, vehicle: &Vehicle) -> Result<Self> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let link = vehicle.link().is_some();
+        let chain = vehicle.link().is_some_and(|l| l.chain.is_some());
         let mut header: Vec<String> = match vehicle.sample() {
             SampleRef::Bench(_) => BENCH.iter().map(|c| c.name.to_string()).collect(),
             SampleRef::Multirotor(_) => MULTIROTOR.iter().map(|c| c.name.to_string()).collect(),
@@ -49,12 +51,16 @@ impl CsvWriter {
         if link {
             header.extend(LINK.iter().map(|c| c.name.to_string()));
         }
+        if chain {
+            header.extend(CHAIN.iter().map(|c| c.name.to_string()));
+        }
         let mut out = BufWriter::with_capacity(1 << 16, file);
         writeln!(out, "{}", header.join(",")).map_err(|e| Error::io(path, e))?;
         Ok(Self {
             out,
             path: path.to_path_buf(),
             link,
+            chain,
         })
     }
 
@@ -71,6 +77,10 @@ impl CsvWriter {
             }
             if self.link {
                 cells(o, LINK, &vehicle.link().copied().unwrap_or_default(), false)?;
+            }
+            if self.chain {
+                let c = vehicle.link().and_then(|l| l.chain).unwrap_or_default();
+                cells(o, CHAIN, &c, false)?;
             }
             o.write_all(b"\n")
         })();

@@ -18,7 +18,9 @@
 //!   z_est), `pitch_rad`, `roll_rad` (multirotor), `position_error_m` (multirotor), and per
 //!   quantity one line per rotor: `current_a` (true and measured), `thrust_n`, `ge_factor`,
 //!   `rotor_height_m`, `omega_rad_s`; with a receiver `coupling_k`, `efficiency`, `power_w`;
-//!   with a battery `soc`, `battery_current_a`, `power_draw_w`;
+//!   with a battery `soc`, `battery_current_a`, `power_draw_w`; on a regulated link
+//!   `charger_a` (the pad's I1, the charge current), `charger_v` (DC link, battery) and
+//!   `charger_state` (the pad's state and the charger's mode, as codes);
 //! - in a world of several vehicles, `fleet/<vehicle>/z_m` and `fleet/<vehicle>/soc`: its
 //!   height and state of charge as one line named after it, for the fleet overview;
 //! - `events/contacts` — a text entry for each contact episode that involves a vehicle, when it
@@ -251,7 +253,7 @@ fn log_vehicle_static(
         series.push(("roll_rad", with_est(&["roll", "roll_est"])));
         series.push(("position_error_m", vec!["x".into(), "y".into(), "z".into()]));
         series.push(("power_draw_w", vec!["power drawn".into()]));
-        if q.batteries().is_some() {
+        if q.battery().is_some() {
             series.push(("soc", vec!["state of charge".into()]));
             series.push(("battery_current_a", vec!["battery current".into()]));
         }
@@ -275,6 +277,17 @@ fn log_vehicle_static(
     }
     if v.link().is_some() {
         series.push(("power_w", vec!["received".into(), "input".into()]));
+        if v.link().is_some_and(|l| l.chain.is_some()) {
+            series.push(("charger_a", vec!["pad I1".into(), "charge current".into()]));
+            series.push(("charger_v", vec!["DC link".into(), "battery".into()]));
+            series.push((
+                "charger_state",
+                vec![
+                    "pad (0 off, 1 starting, 2 on, 3 limited)".into(),
+                    "charger (0 idle, 1 CC, 2 CV, 3 input limited, 4 done)".into(),
+                ],
+            ));
+        }
     }
     for (entity, names) in series {
         e(rec.log_static(
@@ -287,7 +300,7 @@ fn log_vehicle_static(
             format!("{f}/z_m"),
             &rerun::SeriesLines::new().with_names([name]),
         ))?;
-        if v.as_multirotor().is_some_and(|q| q.batteries().is_some()) {
+        if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
             e(rec.log_static(
                 format!("{f}/soc"),
                 &rerun::SeriesLines::new().with_names([name]),
@@ -728,7 +741,7 @@ fn log_vehicle(
             )?;
             if let Some(f) = &vr.fleet {
                 rec.log(format!("{f}/z_m"), &rerun::Scalars::single(s.position_m[2]))?;
-                if v.as_multirotor().is_some_and(|q| q.batteries().is_some()) {
+                if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
                     rec.log(format!("{f}/soc"), &rerun::Scalars::single(s.soc))?;
                 }
             }
@@ -738,7 +751,7 @@ fn log_vehicle(
             )?;
             let err = [0, 1, 2].map(|i| s.position_m[i] - s.position_ref_m[i]);
             rec.log(sig("position_error_m"), &rerun::Scalars::new(err))?;
-            if v.as_multirotor().is_some_and(|q| q.batteries().is_some()) {
+            if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
                 rec.log(sig("soc"), &rerun::Scalars::single(s.soc))?;
                 rec.log(
                     sig("battery_current_a"),
@@ -810,7 +823,24 @@ fn log_vehicle(
         per_rotor(sig("rotor_height_m"), &|r| r.height_m, None)?;
     }
     if let Some(l) = v.link() {
-        rec.log(sig("coupling_k"), &rerun::Scalars::single(l.k))?;
+        rec.log(sig("coupling_k"), &rerun::Scalars::single(l.k.abs()))?;
+        if let Some(c) = &l.chain {
+            rec.log(
+                sig("charger_a"),
+                &rerun::Scalars::new([c.i1_a, c.i_charge_a]),
+            )?;
+            rec.log(
+                sig("charger_v"),
+                &rerun::Scalars::new([c.v_dc_v, c.battery_v]),
+            )?;
+            rec.log(
+                sig("charger_state"),
+                &rerun::Scalars::new([
+                    f64::from(c.pad_state.code()),
+                    f64::from(c.charger_mode.code()),
+                ]),
+            )?;
+        }
         rec.log(
             sig("efficiency"),
             &rerun::Scalars::single(l.power.efficiency),

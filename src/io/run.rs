@@ -94,15 +94,13 @@ impl Accumulator {
             Vehicle::Multirotor(q) => {
                 let laps = q.trajectory().map(|t| LapConfig {
                     lap_times_s: t.lap_times_s.clone(),
-                    usable_ah: q
-                        .batteries()
-                        .map(|(b, _)| b.discharge_fraction * b.capacity_ah),
+                    usable_ah: q.battery().map(|b| b.usable_ah()),
                     target_gap_m: m.target_gap_m,
                     cruise_min_height_m: m.cruise_min_height_m,
                 });
                 Accumulator::Multirotor(
                     MultirotorAccumulator::new(&m.steady_windows_s, laps),
-                    q.batteries().is_some(),
+                    q.battery().is_some(),
                 )
             }
         }
@@ -299,6 +297,7 @@ fn world_metrics(
             fleet.energy_drawn_j += q.energy_drawn_j;
         }
         fleet.energy_received_j += m.energy_received_total_j().unwrap_or(0.0);
+        fleet.energy_input_j += m.energy_input_total_j().unwrap_or(0.0);
         fleet.vehicles_finite += usize::from(!m.nonfinite_seen());
     }
     WorldMetrics {

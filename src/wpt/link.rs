@@ -34,6 +34,11 @@ pub struct CoilWorldSpec {
     /// The pose table.
     #[serde(default)]
     pub table: TableSpec,
+    /// The pads' regulated inverters: with it, every receiver charges its vehicle's battery
+    /// through a rectifier and a CC/CV charger ([`crate::wpt::charger`]); without it, each pad
+    /// is a fixed voltage source and each receiver a fixed load.
+    #[serde(default)]
+    pub inverter: Option<crate::wpt::charger::InverterSpec>,
     /// Beyond this distance between a pad's centre and the receiver's, their coupling is taken
     /// as zero (M falls as the cube of the distance: at 1 m the paper's pair has k ≈ 1e-4), m.
     #[serde(default = "d_cutoff")]
@@ -63,8 +68,12 @@ pub struct ReceiverSpec {
     /// Its orientation in the link frame (URDF roll-pitch-yaw), rad.
     #[serde(default)]
     pub rpy_rad: [f64; 3],
-    /// Load resistance, Ω.
-    pub load_ohm: f64,
+    /// Load resistance of an unregulated link, Ω.
+    #[serde(default)]
+    pub load_ohm: Option<f64>,
+    /// Rectifier and charger of a regulated link (`[coil.inverter]`); defaults when absent.
+    #[serde(default)]
+    pub charger: Option<crate::wpt::charger::ChargerSpec>,
 }
 
 /// `[[coil.transmitter]]`.
@@ -80,8 +89,9 @@ pub struct TransmitterSpec {
     /// Rotation about world z, rad (pads lie flat).
     #[serde(default)]
     pub yaw_rad: f64,
-    /// Source voltage (RMS), V.
-    pub drive_voltage_v: f64,
+    /// Source voltage (RMS) of an unregulated link, V.
+    #[serde(default)]
+    pub drive_voltage_v: Option<f64>,
     /// Thickness of the housing collider around the windings, m.
     #[serde(default = "d_housing")]
     pub housing_thickness_m: f64,
@@ -166,6 +176,8 @@ pub struct Pads {
     pub pads: Vec<Pad>,
     spec: CoilWorldSpec,
     tables: HashMap<(PathBuf, PathBuf), Option<Arc<MutualTable>>>,
+    /// Mutual inductances between the pads (row-major, pads²; zero without an inverter), H.
+    pub cross_h: Vec<f64>,
     /// How each pose table of this world was obtained, in the order they were needed.
     pub table_sources: Vec<crate::wpt::cache::TableSource>,
     /// Steps between evaluations.
@@ -187,6 +199,8 @@ pub struct LinkSample {
     pub energised: u32,
     /// Whether an exact evaluation was needed (pose outside the table).
     pub exact: bool,
+    /// The regulated chain's state and powers (a regulated link only).
+    pub chain: Option<crate::wpt::charger::ChainSample>,
 }
 
 fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
@@ -222,8 +236,22 @@ impl Pads {
         let mut pads = Vec::with_capacity(spec.transmitter.len());
         for (i, t) in spec.transmitter.iter().enumerate() {
             let f = |k: &str| format!("coil.transmitter[{i}].{k}");
-            crate::config::model::non_negative(t.drive_voltage_v)
-                .map_err(|m| err(&f("drive_voltage_v"), m))?;
+            let voltage_v = match (t.drive_voltage_v, spec.inverter.is_some()) {
+                (Some(v), _) => {
+                    crate::config::model::non_negative(v)
+                        .map_err(|m| err(&f("drive_voltage_v"), m))?;
+                    v
+                }
+                (None, true) => 0.0,
+                (None, false) => {
+                    return Err(err(
+                        &f("drive_voltage_v"),
+                        "an unregulated pad needs its drive voltage (or give the world a \
+                         [coil.inverter])"
+                            .into(),
+                    ));
+                }
+            };
             pos(&f("housing_thickness_m"), t.housing_thickness_m)?;
             if t.center_m.iter().any(|v| !v.is_finite()) || !t.yaw_rad.is_finite() {
                 return Err(err(&f("center_m"), "must be finite".into()));
@@ -242,12 +270,50 @@ impl Pads {
                 coil,
                 coil_path: path,
                 world_from_pad: iso_rpy(t.center_m, [0.0, 0.0, t.yaw_rad]),
-                voltage_v: t.drive_voltage_v,
+                voltage_v,
                 housing_thickness_m: t.housing_thickness_m,
             });
         }
+        if let Some(inv) = &spec.inverter {
+            for (k, v) in [
+                ("bus_voltage_v", inv.bus_voltage_v),
+                ("current_limit_a", inv.current_limit_a),
+                ("soft_start_s", inv.soft_start_s),
+            ] {
+                pos(&format!("coil.inverter.{k}"), v)?;
+            }
+            for (k, v) in [
+                ("on_resistance_ohm", inv.on_resistance_ohm),
+                ("fixed_loss_w", inv.fixed_loss_w),
+            ] {
+                crate::config::model::non_negative(v)
+                    .map_err(|m| err(&format!("coil.inverter.{k}"), m))?;
+            }
+            if let Some(k_off) = inv.k_off
+                && !(k_off >= 0.0 && k_off <= spec.k_on)
+            {
+                return Err(err(
+                    "coil.inverter.k_off",
+                    format!("must be in [0, coil.k_on = {}], got {k_off}", spec.k_on),
+                ));
+            }
+        }
+        let n = pads.len();
+        let mut cross_h = vec![0.0; n * n];
+        if spec.inverter.is_some() {
+            for i in 0..n {
+                for j in 0..n {
+                    let rel = pads[i].world_from_pad.inverse() * pads[j].world_from_pad;
+                    if i != j && rel.translation.vector.norm() <= spec.cutoff_distance_m {
+                        cross_h[i * n + j] =
+                            crate::wpt::coil::mutual(&pads[i].coil, &pads[j].coil, &rel);
+                    }
+                }
+            }
+        }
         let every_steps = ((1.0 / (spec.coupling_rate_hz * dt_s)).round() as u64).max(1);
         Ok(Self {
+            cross_h,
             pads,
             spec: spec.clone(),
             tables: HashMap::new(),
@@ -288,27 +354,69 @@ impl Pads {
             .clone()
     }
 
-    /// A receiver of coil file `path` (resolved), on a body, with its load.
+    /// Whether the pads are driven by regulated inverters.
+    pub fn regulated(&self) -> bool {
+        self.spec.inverter.is_some()
+    }
+
+    /// A receiver of coil file `path` (resolved), on a body, with its load (an unregulated
+    /// link) or its charger (a regulated one).
     pub fn receiver(
         &mut self,
         path: &Path,
         body_from_receiver: Isometry3<f64>,
         load_ohm: f64,
+        charger: crate::wpt::charger::ChargerSpec,
     ) -> Result<Receiver> {
         let coil = Arc::new(Coil::load(path)?);
         let tables = (0..self.pads.len())
             .map(|i| self.table(i, &coil, path))
             .collect();
+        let n = self.pads.len();
+        let chain = self.spec.inverter.map(|inv| {
+            Box::new(Chain {
+                regulated: crate::wpt::charger::RegulatedChain::new(
+                    inv,
+                    charger,
+                    self.spec.k_on,
+                    n,
+                ),
+                cross_h: self.cross_h.clone(),
+                pads: self.pads.iter().map(|p| coil_data(&p.coil)).collect(),
+                m_h: vec![0.0; n],
+                k: vec![0.0; n],
+            })
+        });
         Ok(Receiver {
             coil,
             body_from_receiver,
             load_ohm,
+            chain,
             tables,
             drives: Vec::with_capacity(self.pads.len()),
             k_on: self.spec.k_on,
             cutoff_m: self.spec.cutoff_distance_m,
         })
     }
+}
+
+fn coil_data(c: &Coil) -> crate::wpt::charger::CoilData {
+    crate::wpt::charger::CoilData {
+        r_ohm: c.spec.resistance_ohm,
+        l_h: c.inductance_h,
+        omega0_rad_s: c.omega_rad_s,
+    }
+}
+
+/// A receiver's regulated chain and the pads' data it needs (scratch for M and k included, so
+/// an evaluation allocates nothing).
+#[derive(Debug, Clone)]
+struct Chain {
+    regulated: crate::wpt::charger::RegulatedChain,
+    cross_h: Vec<f64>,
+    pads: Vec<crate::wpt::charger::CoilData>,
+    m_h: Vec<f64>,
+    k: Vec<f64>,
 }
 
 /// A vehicle's receiver: its coil, its pose on its body, its load, and the tables to each pad.
@@ -318,8 +426,9 @@ pub struct Receiver {
     pub coil: Arc<Coil>,
     /// Pose of the receiver in the body it rides on.
     pub body_from_receiver: Isometry3<f64>,
-    /// Load, Ω.
+    /// Load of an unregulated link, Ω.
     pub load_ohm: f64,
+    chain: Option<Box<Chain>>,
     tables: Vec<Option<Arc<MutualTable>>>,
     drives: Vec<Drive>,
     k_on: f64,
@@ -352,8 +461,24 @@ impl Receiver {
         )
     }
 
-    /// Evaluates the link with the receiver at `world_from_receiver` against `pads`.
-    pub fn evaluate(&mut self, pads: &[Pad], world_from_receiver: &Isometry3<f64>) -> LinkSample {
+    /// Whether it charges through a regulated chain.
+    pub fn regulated(&self) -> bool {
+        self.chain.is_some()
+    }
+
+    /// Evaluates the link with the receiver at `world_from_receiver` against `pads`; a
+    /// regulated chain also needs the battery it charges and the time since the last
+    /// evaluation.
+    pub fn evaluate(
+        &mut self,
+        pads: &[Pad],
+        world_from_receiver: &Isometry3<f64>,
+        battery: Option<&crate::wpt::charger::BatteryView>,
+        dt_s: f64,
+    ) -> LinkSample {
+        if self.chain.is_some() {
+            return self.evaluate_regulated(pads, world_from_receiver, battery, dt_s);
+        }
         let mut best = LinkSample::default();
         let mut exact = false;
         self.drives.clear();
@@ -382,6 +507,72 @@ impl Receiver {
             self.load_ohm,
         );
         best.energised = self.drives.len() as u32;
+        best.exact = exact;
+        best
+    }
+
+    fn evaluate_regulated(
+        &mut self,
+        pads: &[Pad],
+        world_from_receiver: &Isometry3<f64>,
+        battery: Option<&crate::wpt::charger::BatteryView>,
+        dt_s: f64,
+    ) -> LinkSample {
+        let mut best = LinkSample::default();
+        let l2 = self.coil.inductance_h;
+        let mut exact = false;
+        let mut chain = self.chain.take();
+        if let Some(c) = chain.as_mut() {
+            for (i, pad) in pads.iter().enumerate() {
+                let (m, gap, was_exact) = self.pad_mutual(i, pad, world_from_receiver);
+                exact |= was_exact;
+                let k = m / (pad.coil.inductance_h * l2).sqrt();
+                c.m_h[i] = m;
+                c.k[i] = k;
+                if k.abs() > best.k.abs() || i == 0 {
+                    best.k = k;
+                    best.mutual_h = m;
+                    best.gap_m = gap;
+                }
+            }
+            // No battery to charge: the charger asks for nothing.
+            let idle = crate::wpt::charger::BatteryView {
+                source_v: 0.0,
+                ocv_v: 0.0,
+                r0_ohm: 1.0,
+                load_a: 0.0,
+                cells_series: 1,
+            };
+            let rx = coil_data(&self.coil);
+            let s = c.regulated.evaluate(
+                &c.m_h,
+                &c.k,
+                &c.pads,
+                &c.cross_h,
+                &rx,
+                battery.unwrap_or(&idle),
+                dt_s,
+            );
+            best.power = LinkPower {
+                input_w: s.p_bus_w,
+                load_w: s.p_battery_in_w,
+                loss_tx_w: s.loss_inverter_w + s.loss_pads_w,
+                loss_rx_w: s.loss_receiver_w + s.loss_rectifier_w + s.loss_charger_w,
+                efficiency: if s.p_bus_w > 0.0 {
+                    s.p_battery_in_w / s.p_bus_w
+                } else {
+                    0.0
+                },
+            };
+            best.energised = c
+                .regulated
+                .pad_states()
+                .iter()
+                .filter(|p| **p != crate::wpt::charger::PadState::Off)
+                .count() as u32;
+            best.chain = Some(s);
+        }
+        self.chain = chain;
         best.exact = exact;
         best
     }

@@ -3,6 +3,7 @@
 //! links between the world's pads and each vehicle's receiver, and the coupling map.
 
 pub mod cache;
+pub mod charger;
 pub mod circuit;
 pub mod coil;
 pub mod inductance;

@@ -44,6 +44,8 @@ impl ErrStats {
 pub(crate) struct LinkStats {
     pub(crate) on: bool,
     n: u64,
+    n_on: u64,
+    energy_input_j: f64,
     k_min: f64,
     k_max: f64,
     k_sum: f64,
@@ -59,6 +61,8 @@ impl Default for LinkStats {
         Self {
             on: false,
             n: 0,
+            n_on: 0,
+            energy_input_j: 0.0,
             k_min: f64::INFINITY,
             k_max: f64::NEG_INFINITY,
             k_sum: 0.0,
@@ -74,16 +78,23 @@ impl Default for LinkStats {
 /// The link's keys of a vehicle's metrics.
 #[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
 pub struct LinkMetrics {
-    /// Smallest coupling coefficient over the steady windows.
+    /// Smallest |k| over the steady windows' energised samples.
     pub k_min: Option<f64>,
-    /// Largest coupling coefficient over the steady windows.
+    /// Largest |k| over the steady windows' energised samples.
     pub k_max: Option<f64>,
-    /// Mean coupling coefficient over the steady windows.
+    /// Mean |k| over the steady windows' energised samples.
     pub k_mean: Option<f64>,
-    /// Lowest link efficiency over the steady windows.
+    /// Lowest efficiency (source or DC bus → load or battery) over the energised samples.
     pub eta_min: Option<f64>,
-    /// Highest link efficiency over the steady windows.
+    /// Highest efficiency over the energised samples.
     pub eta_max: Option<f64>,
+    /// Fraction of the steady samples with a pad energised.
+    pub energised_fraction: Option<f64>,
+    /// Energy the sources (the pads' DC bus) gave over the whole run, J.
+    pub energy_input_total_j: f64,
+    /// `energy_received_total_j / energy_input_total_j`: the chain from the source (the DC bus)
+    /// to the load (the battery).
+    pub chain_efficiency: Option<f64>,
     /// Energy into the receiver's load over the steady windows, J.
     pub energy_received_j: f64,
     /// Energy into the receiver's load over the whole run, J.
@@ -97,6 +108,7 @@ impl LinkStats {
     pub(crate) fn add_energy(&mut self, l: &crate::wpt::link::LinkSample, dt: f64, steady: bool) {
         self.on = true;
         self.energy_total_j += l.power.load_w * dt;
+        self.energy_input_j += l.power.input_w * dt;
         if steady {
             self.energy_steady_j += l.power.load_w * dt;
         }
@@ -105,22 +117,31 @@ impl LinkStats {
     /// Adds a steady sample.
     pub(crate) fn add_steady(&mut self, l: &crate::wpt::link::LinkSample) {
         self.n += 1;
-        self.k_min = self.k_min.min(l.k);
-        self.k_max = self.k_max.max(l.k);
-        self.k_sum += l.k;
+        self.exact += u64::from(l.exact);
+        if l.energised == 0 {
+            return;
+        }
+        self.n_on += 1;
+        let k = l.k.abs();
+        self.k_min = self.k_min.min(k);
+        self.k_max = self.k_max.max(k);
+        self.k_sum += k;
         self.eta_min = self.eta_min.min(l.power.efficiency);
         self.eta_max = self.eta_max.max(l.power.efficiency);
-        self.exact += u64::from(l.exact);
     }
 
     pub(crate) fn metrics(&self) -> Option<LinkMetrics> {
-        let n = self.n;
+        let (n, on) = (self.n, self.n_on);
         self.on.then(|| LinkMetrics {
-            k_min: (n > 0).then_some(self.k_min),
-            k_max: (n > 0).then_some(self.k_max),
-            k_mean: (n > 0).then(|| self.k_sum / n as f64),
-            eta_min: (n > 0).then_some(self.eta_min),
-            eta_max: (n > 0).then_some(self.eta_max),
+            k_min: (on > 0).then_some(self.k_min),
+            k_max: (on > 0).then_some(self.k_max),
+            k_mean: (on > 0).then(|| self.k_sum / on as f64),
+            eta_min: (on > 0).then_some(self.eta_min),
+            eta_max: (on > 0).then_some(self.eta_max),
+            energised_fraction: (n > 0).then(|| on as f64 / n as f64),
+            energy_input_total_j: self.energy_input_j,
+            chain_efficiency: (self.energy_input_j > 0.0)
+                .then(|| self.energy_total_j / self.energy_input_j),
             energy_received_j: self.energy_steady_j,
             energy_received_total_j: self.energy_total_j,
             link_exact_fraction: (n > 0).then(|| self.exact as f64 / n as f64),
@@ -168,6 +189,14 @@ impl VehicleMetrics {
         }
     }
 
+    /// Energy the pads' sources gave this vehicle's receiver over the run, J.
+    pub fn energy_input_total_j(&self) -> Option<f64> {
+        match self {
+            VehicleMetrics::Bench(b) => b.link.map(|l| l.energy_input_total_j),
+            VehicleMetrics::Multirotor(m) => m.link.map(|l| l.energy_input_total_j),
+        }
+    }
+
     /// Whether a non-finite state was seen.
     pub fn nonfinite_seen(&self) -> bool {
         match self {
@@ -195,8 +224,10 @@ impl VehicleMetrics {
 pub struct FleetTotals {
     /// Energy the vehicles drew from their batteries, J.
     pub energy_drawn_j: f64,
-    /// Energy their receivers delivered, J.
+    /// Energy their receivers delivered (into the batteries on a regulated link), J.
     pub energy_received_j: f64,
+    /// Energy the pads' sources gave them (the DC bus on a regulated link), J.
+    pub energy_input_j: f64,
     /// Vehicles whose run stayed finite.
     pub vehicles_finite: usize,
 }

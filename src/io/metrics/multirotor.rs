@@ -76,6 +76,7 @@ pub struct LapConfig {
 struct LapAcc {
     drawn: f64,
     received: f64,
+    input: f64,
     over_pads_s: f64,
     n_pad: u64,
     k_sum: f64,
@@ -105,6 +106,10 @@ pub struct LapMetrics {
     pub time_s: [f64; 2],
     /// Energy drawn from the battery, J.
     pub energy_drawn_j: f64,
+    /// Energy the pads' sources gave over the lap (the DC bus on a regulated link), J.
+    pub energy_input_j: f64,
+    /// `energy_received_j / energy_input_j`: source (DC bus) → load (battery) over the lap.
+    pub chain_efficiency: Option<f64>,
     /// Energy received from the pads, J.
     pub energy_received_j: f64,
     /// Drawn − received, J.
@@ -244,11 +249,12 @@ impl MultirotorAccumulator {
         l.drawn += s.power_draw_w * dt;
         if let Some(link) = &s.link {
             l.received += link.power.load_w * dt;
+            l.input += link.power.input_w * dt;
             if link.energised > 0 {
                 l.over_pads_s += dt;
                 l.n_pad += 1;
-                l.k_sum += link.k;
-                l.k_min = l.k_min.min(link.k);
+                l.k_sum += link.k.abs();
+                l.k_min = l.k_min.min(link.k.abs());
                 l.eta_sum += link.power.efficiency;
                 l.gap_sum += link.gap_m;
                 let e = link.gap_m - cfg.target_gap_m;
@@ -283,6 +289,8 @@ impl MultirotorAccumulator {
                 time_s: [cfg.lap_times_s[i].0, cfg.lap_times_s[i].1],
                 energy_drawn_j: l.drawn,
                 energy_received_j: l.received,
+                energy_input_j: l.input,
+                chain_efficiency: (l.input > 0.0).then(|| l.received / l.input),
                 net_energy_j: l.drawn - l.received,
                 time_over_pads_s: l.over_pads_s,
                 k_mean: n(l.n_pad).map(|c| l.k_sum / c),

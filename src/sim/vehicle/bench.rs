@@ -93,6 +93,8 @@ pub struct Bench {
     est_rates: EstimateRates,
     scratch: [Vec<f64>; 3],
     pub(crate) mount: Option<Mount>,
+    /// A pack on the beam that the receiver charges (the motors run from the mains).
+    battery: Option<crate::power::onboard::Onboard>,
     pub(crate) mode: Mode,
     pub(crate) sample: BenchSample,
 }
@@ -170,6 +172,10 @@ impl Bench {
             est_rates: EstimateRates::default(),
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             mount,
+            battery: spec
+                .battery
+                .as_ref()
+                .map(crate::power::onboard::Onboard::from_spec),
             mode: Mode::BuiltIn,
             sample: BenchSample {
                 rotors: vec![RotorSample::default(); n],
@@ -278,19 +284,46 @@ impl Bench {
         )
     }
 
-    /// After the physics step: the divergence check, sense, and the link at its rate.
+    /// After the physics step: the divergence check, sense, the link at its rate, and the pack
+    /// it charges.
     pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {
         check_bodies(ctx.bodies, &self.bodies, &self.name, ctx.t_s)?;
         self.sense(ctx);
         if ctx.step.is_multiple_of(ctx.couple_every) {
             self.couple(ctx);
         }
+        if let Some(b) = self.battery.as_mut() {
+            b.step(0.0, self.sample.link.as_ref(), ctx.dt_s)
+                .map_err(|f| crate::error::Error::Battery {
+                    t_s: ctx.t_s,
+                    vehicle: self.name.clone(),
+                    message: f.to_string(),
+                })?;
+            if let Some(c) = self.sample.link.as_mut().and_then(|l| l.chain.as_mut()) {
+                c.battery_soc = b.soc();
+                c.battery_v = b.terminal_v();
+            }
+        }
         Ok(())
+    }
+
+    /// The pack the receiver charges, when the bench carries one.
+    pub fn battery(&self) -> Option<&crate::power::onboard::Onboard> {
+        self.battery.as_ref()
     }
 
     fn couple(&mut self, ctx: &StepCtx) {
         if let Some(m) = self.mount.as_mut() {
-            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads));
+            let view = self.battery.as_ref().and_then(|b| b.view(0.0));
+            let dt = ctx.dt_s * ctx.couple_every as f64;
+            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads, view.as_ref(), dt));
+            if let (Some(b), Some(c)) = (
+                self.battery.as_ref(),
+                self.sample.link.as_mut().and_then(|l| l.chain.as_mut()),
+            ) {
+                c.battery_soc = b.soc();
+                c.battery_v = b.terminal_v();
+            }
         }
     }
 

@@ -88,10 +88,17 @@ pub(crate) struct Mount {
 }
 
 impl Mount {
-    fn couple(&mut self, bodies: &RigidBodySet, pads: &[Pad]) -> LinkSample {
+    fn couple(
+        &mut self,
+        bodies: &RigidBodySet,
+        pads: &[Pad],
+        battery: Option<&crate::wpt::charger::BatteryView>,
+        dt_s: f64,
+    ) -> LinkSample {
         let world_from_receiver =
             iso64(bodies[self.body].position()) * self.receiver.body_from_receiver;
-        self.receiver.evaluate(pads, &world_from_receiver)
+        self.receiver
+            .evaluate(pads, &world_from_receiver, battery, dt_s)
     }
 }
 
@@ -279,7 +286,8 @@ impl Vehicle {
                 let receiver = pads.receiver(
                     &world.base_dir().join(&r.file),
                     link_in_body * mount_pose,
-                    r.load_ohm,
+                    r.load_ohm.unwrap_or(f64::INFINITY),
+                    r.charger.unwrap_or_default(),
                 )?;
                 Some(Mount { receiver, body })
             }

@@ -16,7 +16,7 @@ use crate::control::trajectory::{Trajectory, TrajectorySample};
 use crate::error::{Error, Result};
 use crate::estimate::current::CurrentEstimator;
 use crate::estimate::plane_fit::PlaneFit;
-use crate::power::battery::{Battery, DischargeLaw};
+use crate::power::onboard::Onboard;
 use crate::wpt::link::LinkSample;
 use rapier3d::prelude::*;
 
@@ -67,6 +67,8 @@ pub struct MultirotorSample {
     pub discharged_ah: f64,
     /// Discharged capacity of the same flight without charging, Ah.
     pub discharged_no_charge_ah: f64,
+    /// Terminal voltage of the battery (its nominal voltage for paper 001's law), V.
+    pub battery_v: f64,
     /// State of charge.
     pub soc: f64,
     /// The pack's own ledgers: energy drawn from it and offered to it by charging, J.
@@ -113,7 +115,7 @@ pub struct Multirotor {
     trajectory: Option<Trajectory>,
     setpoint: MultirotorSetpoint,
     hold: bool,
-    battery: Option<(Battery, Battery)>,
+    battery: Option<Onboard>,
     esc_efficiency: f64,
     avionics_power_w: f64,
     filter: HeightFilter,
@@ -186,7 +188,7 @@ impl Multirotor {
                 yaw_rad: yaw0,
             },
             hold: spec.trajectory.is_none(),
-            battery: spec.battery.as_ref().map(batteries),
+            battery: spec.battery.as_ref().map(Onboard::from_spec),
             esc_efficiency: *esc_efficiency,
             avionics_power_w: *avionics_power_w,
             filter: HeightFilter::default(),
@@ -227,8 +229,8 @@ impl Multirotor {
     }
 
     /// The battery and its never-charged twin.
-    pub fn batteries(&self) -> Option<(&Battery, &Battery)> {
-        self.battery.as_ref().map(|(a, b)| (a, b))
+    pub fn battery(&self) -> Option<&Onboard> {
+        self.battery.as_ref()
     }
 
     /// Whether the current-based estimator runs.
@@ -248,7 +250,8 @@ impl Multirotor {
         self.rotors.spin_up(share, &mut self.sample.rotors);
         self.sense(ctx);
         self.couple(ctx);
-        self.energy(0.0);
+        // A pack that cannot carry the first load says so at the first step.
+        let _ = self.energy(0.0, 0.0);
     }
 
     fn reference(&self, t_s: f64) -> (TrajectorySample, f64) {
@@ -343,13 +346,17 @@ impl Multirotor {
         if ctx.step.is_multiple_of(ctx.couple_every) {
             self.couple(ctx);
         }
-        self.energy(ctx.dt_s);
-        Ok(())
+        self.energy(ctx.dt_s, ctx.t_s)
     }
 
     fn couple(&mut self, ctx: &StepCtx) {
         if let Some(m) = self.mount.as_mut() {
-            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads));
+            let view = self
+                .battery
+                .as_ref()
+                .and_then(|b| b.view(self.sample.power_draw_w));
+            let dt = ctx.dt_s * ctx.couple_every as f64;
+            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads, view.as_ref(), dt));
         }
     }
 
@@ -431,20 +438,28 @@ impl Multirotor {
 
     /// The electrical power the motors, ESCs and avionics draw, the received power, and the
     /// battery over `dt_s`.
-    fn energy(&mut self, dt_s: f64) {
+    fn energy(&mut self, dt_s: f64, t_s: f64) -> Result<()> {
         let draw = self.rotors.electrical_power_w() / self.esc_efficiency + self.avionics_power_w;
-        let received = self.sample.link.map_or(0.0, |l| l.power.load_w);
         let s = &mut self.sample;
         s.power_draw_w = draw;
-        if let Some((pack, twin)) = self.battery.as_mut() {
-            pack.step(draw - received, dt_s);
-            twin.step(draw, dt_s);
-            s.battery_current_a = pack.current_a();
-            s.discharged_ah = pack.discharged_ah();
-            s.discharged_no_charge_ah = twin.discharged_ah();
-            s.soc = pack.state_of_charge();
-            s.battery_ledger_j = [pack.energy_drawn_j(), pack.energy_charged_j()];
+        if let Some(b) = self.battery.as_mut() {
+            b.step(draw, s.link.as_ref(), dt_s)
+                .map_err(|f| crate::error::Error::Battery {
+                    t_s,
+                    vehicle: self.name.clone(),
+                    message: f.to_string(),
+                })?;
+            s.battery_current_a = b.current_a();
+            [s.discharged_ah, s.discharged_no_charge_ah] = b.discharged_ah();
+            s.soc = b.soc();
+            s.battery_v = b.terminal_v();
+            s.battery_ledger_j = b.ledger_j();
+            if let Some(c) = s.link.as_mut().and_then(|l| l.chain.as_mut()) {
+                c.battery_soc = s.soc;
+                c.battery_v = s.battery_v;
+            }
         }
+        Ok(())
     }
 }
 
@@ -509,16 +524,4 @@ impl Layout {
             arm_m: xy.iter().map(|h| h[0].hypot(h[1])).sum::<f64>() / n,
         })
     }
-}
-
-/// The pack of `[vehicle.battery]` and its never-charged twin.
-fn batteries(b: &crate::config::entry::BatteryWorldSpec) -> (Battery, Battery) {
-    let law = DischargeLaw::lipo(b.cells_series, b.temperature_c);
-    let v0 = b
-        .nominal_voltage_v
-        .unwrap_or(3.7 * f64::from(b.cells_series));
-    let mut pack = Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
-    pack.charge_efficiency = b.charge_efficiency;
-    pack.soc_ceiling = b.soc_ceiling;
-    (pack.clone(), pack)
 }

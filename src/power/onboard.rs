@@ -1,0 +1,175 @@
+//! The pack a vehicle carries, in either model: paper 001's law (net power in and out at its
+//! nominal voltage) or the equivalent circuit (a terminal voltage; the charger pushes a
+//! current), each with a never-charged twin for the endurance without charging.
+
+use super::battery::Battery;
+use super::pack::{Pack, PackFault};
+use crate::wpt::charger::BatteryView;
+use crate::wpt::link::LinkSample;
+
+/// A vehicle's pack and its never-charged twin.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Onboard {
+    /// Paper 001's law.
+    Law {
+        /// The pack.
+        pack: Battery,
+        /// The same pack, never charged.
+        twin: Battery,
+    },
+    /// The equivalent circuit.
+    Circuit {
+        /// The pack.
+        pack: Pack,
+        /// The same pack, never charged (stops at its cut-off).
+        twin: Pack,
+        /// Whether the twin reached its cut-off.
+        twin_empty: bool,
+        /// Energy drawn by the load and pushed in by the charger, J.
+        ledger_j: [f64; 2],
+    },
+}
+
+impl Onboard {
+    /// What a regulated charger needs to know, with the load drawing `load_w` (circuit only).
+    pub fn view(&self, load_w: f64) -> Option<BatteryView> {
+        match self {
+            Onboard::Law { .. } => None,
+            Onboard::Circuit { pack, .. } => {
+                let v = pack.terminal_v().max(1e-3);
+                Some(BatteryView {
+                    source_v: pack.ocv_v() - pack.rc_v(),
+                    ocv_v: pack.ocv_v(),
+                    r0_ohm: pack.r0_ohm(),
+                    load_a: load_w / v,
+                    cells_series: pack.spec.cells_series,
+                })
+            }
+        }
+    }
+
+    /// Advances `dt_s` with the load drawing `draw_w` and the link's last evaluation.
+    pub fn step(
+        &mut self,
+        draw_w: f64,
+        link: Option<&LinkSample>,
+        dt_s: f64,
+    ) -> Result<(), PackFault> {
+        match self {
+            Onboard::Law { pack, twin } => {
+                let received = link.map_or(0.0, |l| l.power.load_w);
+                pack.step(draw_w - received, dt_s);
+                twin.step(draw_w, dt_s);
+                Ok(())
+            }
+            Onboard::Circuit {
+                pack,
+                twin,
+                twin_empty,
+                ledger_j,
+            } => {
+                let i_ch = link
+                    .and_then(|l| l.chain)
+                    .map_or(0.0, |c| c.i_charge_a.max(0.0));
+                pack.step(draw_w, i_ch, dt_s)?;
+                if dt_s > 0.0 {
+                    ledger_j[0] += draw_w * dt_s;
+                    ledger_j[1] += pack.terminal_v() * i_ch * dt_s;
+                }
+                if !*twin_empty && twin.step(draw_w, 0.0, dt_s).is_err() {
+                    *twin_empty = true;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// Battery current (discharge positive), A.
+    pub fn current_a(&self) -> f64 {
+        match self {
+            Onboard::Law { pack, .. } => pack.current_a(),
+            Onboard::Circuit { pack, .. } => pack.current_a(),
+        }
+    }
+
+    /// State of charge.
+    pub fn soc(&self) -> f64 {
+        match self {
+            Onboard::Law { pack, .. } => pack.state_of_charge(),
+            Onboard::Circuit { pack, .. } => pack.soc(),
+        }
+    }
+
+    /// Terminal voltage (the nominal one for the law), V.
+    pub fn terminal_v(&self) -> f64 {
+        match self {
+            Onboard::Law { pack, .. } => pack.nominal_voltage_v,
+            Onboard::Circuit { pack, .. } => pack.terminal_v(),
+        }
+    }
+
+    /// Discharged capacity of the pack and of its twin, Ah.
+    pub fn discharged_ah(&self) -> [f64; 2] {
+        match self {
+            Onboard::Law { pack, twin } => [pack.discharged_ah(), twin.discharged_ah()],
+            Onboard::Circuit { pack, twin, .. } => {
+                let c = pack.spec.capacity_ah;
+                [
+                    (pack.spec.initial_soc - pack.soc()) * c,
+                    (twin.spec.initial_soc - twin.soc()) * c,
+                ]
+            }
+        }
+    }
+
+    /// Capacity a flight may use, Ah: the law's `K·C_0`; the circuit's charge at the start.
+    pub fn usable_ah(&self) -> f64 {
+        match self {
+            Onboard::Law { pack, .. } => pack.discharge_fraction * pack.capacity_ah,
+            Onboard::Circuit { pack, .. } => pack.spec.initial_soc * pack.spec.capacity_ah,
+        }
+    }
+
+    /// A pack of `[vehicle.battery]` and its never-charged twin.
+    pub fn from_spec(b: &crate::config::entry::BatteryWorldSpec) -> Self {
+        use crate::config::entry::BatteryModel;
+        match b.model {
+            BatteryModel::Law => {
+                let law = super::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
+                let v0 = b
+                    .nominal_voltage_v
+                    .unwrap_or(3.7 * f64::from(b.cells_series));
+                let mut pack = Battery::new(law, b.capacity_ah, v0, b.discharge_fraction);
+                pack.charge_efficiency = b.charge_efficiency;
+                pack.soc_ceiling = b.soc_ceiling;
+                Onboard::Law {
+                    twin: pack.clone(),
+                    pack,
+                }
+            }
+            BatteryModel::Circuit => {
+                let pack = Pack::new(super::pack::PackSpec {
+                    cells_series: b.cells_series,
+                    cells_parallel: b.cells_parallel,
+                    capacity_ah: b.capacity_ah,
+                    cutoff_cell_v: b.cutoff_cell_v,
+                    initial_soc: b.initial_soc,
+                });
+                Onboard::Circuit {
+                    twin: pack.clone(),
+                    pack,
+                    twin_empty: false,
+                    ledger_j: [0.0; 2],
+                }
+            }
+        }
+    }
+
+    /// Energy the load drew and energy the charger put in, J.
+    pub fn ledger_j(&self) -> [f64; 2] {
+        match self {
+            Onboard::Law { pack, .. } => [pack.energy_drawn_j(), pack.energy_charged_j()],
+            Onboard::Circuit { ledger_j, .. } => *ledger_j,
+        }
+    }
+}
