@@ -260,7 +260,7 @@ fn bad_coil_files_give_clear_errors() {
 
 #[test]
 fn bench_ipt_couples_at_the_papers_k_and_efficiency() {
-    let world = common::load("bench_ipt.toml", &[]);
+    let world = common::load("bench_ipt_paper.toml", &[]);
     let dir = tempfile::tempdir().unwrap();
     let opts = dronecoil::io::run::RunOptions {
         out_dir: Some(dir.path().to_path_buf()),

@@ -173,7 +173,18 @@ fn patrol_flies_its_laps_and_charges_on_every_one() {
         );
         assert!(l.energy_received_j > 0.0, "lap {} received nothing", l.lap);
         assert!(l.time_over_pads_s > 1.0);
-        assert!(l.k_mean.unwrap() > 0.05 && l.k_min.unwrap() >= 0.05);
+        // A pad starts at k_on = 0.05 and, with the inverter's hysteresis, stays on down to
+        // k_off = 0.8·k_on.
+        assert!(
+            l.k_mean.unwrap() > 0.05 && l.k_min.unwrap() >= 0.04,
+            "{l:?}"
+        );
+        let eta = l.chain_efficiency.unwrap();
+        assert!(
+            eta > 0.5 && eta < 0.95,
+            "lap {}: DC bus → battery {eta}",
+            l.lap
+        );
         assert!(l.z_est_rmsd_m.is_some() && l.roll_est_rmsd_rad.is_some());
     }
     let (with, without) = (

@@ -177,10 +177,10 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             "rotor height [m]",
         ],
     );
-    // A quadrotor with battery and link: plus power, state of charge, battery current,
-    // position error and three link plots.
+    // A quadrotor with battery and a regulated link: plus power, state of charge, battery
+    // current, position error, three link plots and three of the charger.
     let (n, names) = views("quad_hover_pad.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 2 + 4 + 7);
+    assert_eq!(n, 2 + 2 + 4 + 7 + 3);
     has(
         &names,
         &[
@@ -191,6 +191,9 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             "coupling k",
             "link efficiency",
             "link power [W]",
+            "charger currents [A]",
+            "charger voltages [V]",
+            "pad state, charger mode",
         ],
     );
     // A fleet of three: an overview (every height, every state of charge, the contacts) and a
@@ -203,7 +206,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ("coil.table.enabled", "false"),
         ],
     );
-    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 7));
+    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 7 + 3));
     has(
         &names,
         &[

@@ -7,6 +7,9 @@ use super::model::{Model, VehicleKind, non_negative, positive};
 use super::world::World;
 use crate::error::Result;
 
+/// Most vehicles one `[[vehicle]]` entry may make with `count`.
+pub const MAX_COUNT: u32 = 100_000;
+
 /// Checks an entry's values.
 pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
     let err = |f: &str, m: String| w.invalid_vehicle(i, f, m);
@@ -28,6 +31,16 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
     }
     if v.count == Some(0) {
         return Err(err("count", "must be ≥ 1".into()));
+    }
+    if let Some(c) = v.count
+        && c > MAX_COUNT
+    {
+        return Err(err(
+            "count",
+            format!(
+                "{c} vehicles: at most {MAX_COUNT} per entry (each is a rigid body with its rotors)"
+            ),
+        ));
     }
     if let Some(g) = v.grid {
         if g.columns == 0 {

@@ -25,6 +25,8 @@ pub enum Onboard {
         twin: Pack,
         /// Whether the twin reached its cut-off.
         twin_empty: bool,
+        /// Capacity a flight may use (`discharge_fraction` of the capacity), Ah.
+        usable_ah: f64,
         /// Energy drawn by the load and pushed in by the charger, J.
         ledger_j: [f64; 2],
     },
@@ -67,6 +69,7 @@ impl Onboard {
                 twin,
                 twin_empty,
                 ledger_j,
+                ..
             } => {
                 let i_ch = link
                     .and_then(|l| l.chain)
@@ -122,11 +125,11 @@ impl Onboard {
         }
     }
 
-    /// Capacity a flight may use, Ah: the law's `K·C_0`; the circuit's charge at the start.
+    /// Capacity a flight may use, Ah: `K·C_0` (the discharge fraction) in both models.
     pub fn usable_ah(&self) -> f64 {
         match self {
             Onboard::Law { pack, .. } => pack.discharge_fraction * pack.capacity_ah,
-            Onboard::Circuit { pack, .. } => pack.spec.initial_soc * pack.spec.capacity_ah,
+            Onboard::Circuit { usable_ah, .. } => *usable_ah,
         }
     }
 
@@ -159,6 +162,7 @@ impl Onboard {
                     twin: pack.clone(),
                     pack,
                     twin_empty: false,
+                    usable_ah: b.discharge_fraction * b.capacity_ah,
                     ledger_j: [0.0; 2],
                 }
             }

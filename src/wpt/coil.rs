@@ -170,6 +170,20 @@ impl Coil {
         if spec.turns_axial == 0 {
             return Err(err("turns_axial", "must be ≥ 1".into()));
         }
+        let turns = u64::from(spec.turns_radial) * u64::from(spec.turns_axial);
+        if turns > MAX_TURNS {
+            let field = if spec.turns_radial >= spec.turns_axial {
+                "turns_radial"
+            } else {
+                "turns_axial"
+            };
+            return Err(err(
+                field,
+                format!(
+                    "{turns} turns: at most {MAX_TURNS} (the inductances pair every two turns)"
+                ),
+            ));
+        }
         pos("pitch_m", spec.pitch_m)?;
         pos("wire_radius_m", spec.wire_radius_m)?;
         pos("resistance_ohm", spec.resistance_ohm)?;
@@ -434,7 +448,18 @@ pub struct Axis {
     pub step: f64,
 }
 
+/// Most turns a coil may have (radial × axial).
+pub const MAX_TURNS: u64 = 1000;
+
+/// Most entries a pose table may have (≈ 30 s of both cores to build at ≈ 100 µs each).
+pub const MAX_TABLE_ENTRIES: usize = 500_000;
+
 impl Axis {
+    /// Points on the axis.
+    pub fn points(&self) -> usize {
+        self.len()
+    }
+
     fn len(&self) -> usize {
         ((self.end - self.start) / self.step).round() as usize + 1
     }

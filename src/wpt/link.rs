@@ -231,6 +231,19 @@ impl Pads {
                 a.validate()
                     .map_err(|m| err(&format!("coil.table.{k}"), m))?;
             }
+            let entries = spec.table.gap_m.points()
+                * spec.table.offset_m.points()
+                * spec.table.tilt_rad.points();
+            if entries > crate::wpt::coil::MAX_TABLE_ENTRIES {
+                return Err(err(
+                    "coil.table",
+                    format!(
+                        "{entries} entries (gap × offset × tilt points) would take hours to \
+                         integrate; at most {} (the default table has 3,700)",
+                        crate::wpt::coil::MAX_TABLE_ENTRIES
+                    ),
+                ));
+            }
         }
         let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
         let mut pads = Vec::with_capacity(spec.transmitter.len());
