@@ -333,3 +333,64 @@ fn the_equivalent_circuit_hovers_mr6_as_long_as_eq_20_within_five_per_cent() {
         off * 100.0
     );
 }
+
+#[test]
+fn a_detuned_receiver_and_a_coupled_neighbour_pad_cost_the_inverter_voltage_and_current() {
+    let (tx, rx) = coils();
+    let m = mutual(&tx, &rx, &pose(0.1, 0.0, 0.0));
+    let k = m / (tx.inductance_h * rx.inductance_h).sqrt();
+    let view = resting_pack();
+    let run = |rx_data: CoilData, pads: usize, cross_h: f64| {
+        let inv = InverterSpec::default();
+        let mut c = RegulatedChain::new(inv, ChargerSpec::default(), 0.02, pads);
+        let mh = vec![m; pads];
+        let ks = vec![k; pads];
+        let data = vec![data(&tx); pads];
+        let mut cross = vec![0.0; pads * pads];
+        if pads == 2 {
+            cross[1] = cross_h;
+            cross[2] = cross_h;
+        }
+        let mut s = Default::default();
+        for _ in 0..3 {
+            s = c.evaluate(&mh, &ks, &data, &cross, &rx_data, &view, inv.soft_start_s);
+        }
+        s
+    };
+    let tuned = run(data(&rx), 1, 0.0);
+    // The receiver tuned 5 % low: its reactance needs more induced voltage for the same power.
+    let mut detuned_rx = data(&rx);
+    detuned_rx.omega0_rad_s *= 0.95;
+    let x2 = detuned_rx.reactance_ohm(tx.omega_rad_s);
+    assert!(
+        x2 > 0.0
+            && (x2 / (tx.omega_rad_s * rx.inductance_h) - (1.0 - 0.95f64.powi(2))).abs() < 1e-12
+    );
+    let detuned = run(detuned_rx, 1, 0.0);
+    assert!(
+        detuned.i1_a > 1.01 * tuned.i1_a,
+        "detuned I1 {} A against {} A",
+        detuned.i1_a,
+        tuned.i1_a
+    );
+    assert!(
+        (detuned.p_battery_in_w - tuned.p_battery_in_w).abs() < 1e-6,
+        "same demand met"
+    );
+    assert!(detuned.p_inverter_out_w > tuned.p_inverter_out_w - 1e-9);
+    // Two pads under one receiver, coupled to each other by 10 µH: each inverter sees the
+    // neighbour's reactive voltage, so its output voltage rises; the real power does not.
+    let apart = run(data(&rx), 2, 0.0);
+    let coupled = run(data(&rx), 2, 10e-6);
+    // Tuned pads: V1 is real apart; the neighbour adds jω·M12·I1 in quadrature.
+    let x = tx.omega_rad_s * 10e-6 * coupled.i1_a;
+    let expected = (apart.v1_max_v.powi(2) + x * x).sqrt();
+    assert!(
+        (coupled.v1_max_v / expected - 1.0).abs() < 1e-9,
+        "{} V against {expected} V",
+        coupled.v1_max_v
+    );
+    assert!((coupled.p_inverter_out_w / apart.p_inverter_out_w - 1.0).abs() < 1e-9);
+    // Two pads share the induced voltage: each carries half the current of one.
+    assert!((apart.i1_a / tuned.i1_a - 0.5).abs() < 1e-9);
+}

@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-/// Mutations per file (28 files: 2,240 inputs, plus the `--set` values).
+/// Mutations per file (30 files: 2,400 inputs, plus the `--set` values).
 const PER_FILE: usize = 80;
 const SET_CASES: usize = 240;
 
