@@ -36,15 +36,19 @@ fn warm(sim: &mut Simulation) {
 }
 
 fn steps(c: &mut Criterion) {
-    for (group, world) in [
-        ("bench_2dof", "worlds/bench_hover_pitch.toml"),
-        ("quadrotor", "worlds/quad_hover_pad.toml"),
+    // The quadrotor charges through the regulated chain; its pack is made large enough that
+    // the millions of steps criterion takes never empty it (the same code path).
+    for (group, world, extra) in [
+        ("bench_2dof", "worlds/bench_hover_pitch.toml", None),
+        (
+            "quadrotor",
+            "worlds/quad_hover_pad.toml",
+            Some(("vehicle.quad.battery.capacity_ah", "1e6")),
+        ),
     ] {
-        let w = World::load_with_overrides(
-            &root().join(world),
-            &[("duration_s".into(), "1000.0".into())],
-        )
-        .expect("world");
+        let mut overrides = vec![("duration_s".to_string(), "1000.0".to_string())];
+        overrides.extend(extra.map(|(k, v)| (k.to_string(), v.to_string())));
+        let w = World::load_with_overrides(&root().join(world), &overrides).expect("world");
         let mut sim = Simulation::new(&w).expect("simulation");
         warm(&mut sim);
         let mut g = c.benchmark_group(group);
