@@ -374,11 +374,7 @@ fn regulated_point(
     m_h: f64,
 ) -> crate::wpt::charger::ChainSample {
     use crate::wpt::charger::{BatteryView, CoilData, RegulatedChain};
-    let data = |c: &crate::wpt::coil::Coil| CoilData {
-        r_ohm: c.spec.resistance_ohm,
-        l_h: c.inductance_h,
-        omega0_rad_s: c.omega_rad_s,
-    };
+    let data = CoilData::from;
     let view = pack.and_then(|p| p.view(0.0)).unwrap_or(BatteryView {
         source_v: 14.8,
         ocv_v: 14.8,

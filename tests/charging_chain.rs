@@ -21,11 +21,7 @@ fn coils() -> (Coil, Coil) {
 }
 
 fn data(c: &Coil) -> CoilData {
-    CoilData {
-        r_ohm: c.spec.resistance_ohm,
-        l_h: c.inductance_h,
-        omega0_rad_s: c.omega_rad_s,
-    }
+    CoilData::from(c)
 }
 
 /// A 4S pack at rest at 3.8 V a cell, R0 = 50 mΩ, no load.

@@ -139,13 +139,7 @@ pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
     let built = Instant::now();
     let mut sim = Simulation::new(world)?;
     sim.set_threads(opts.threads)?;
-    let build_time_s = built.elapsed().as_secs_f64();
-    let mut outcome = run_simulation(world, &mut sim, opts)?;
-    outcome.metrics.build_time_s = build_time_s;
-    if let Some(dir) = &opts.out_dir {
-        outcome.metrics.write(&dir.join("metrics.json"))?;
-    }
-    Ok(outcome)
+    run_built(world, &mut sim, opts, built.elapsed().as_secs_f64())
 }
 
 /// Creates `dir` if needed and checks that a file can be written in it.
@@ -161,6 +155,16 @@ pub fn run_simulation(
     world: &World,
     sim: &mut Simulation,
     opts: &RunOptions,
+) -> Result<RunOutcome> {
+    run_built(world, sim, opts, 0.0)
+}
+
+/// The run of a simulation that took `build_time_s` to build (reported in `metrics.json`).
+fn run_built(
+    world: &World,
+    sim: &mut Simulation,
+    opts: &RunOptions,
+    build_time_s: f64,
 ) -> Result<RunOutcome> {
     let mut csvs: Vec<CsvWriter> = Vec::new();
     if let Some(dir) = &opts.out_dir {
@@ -255,7 +259,8 @@ pub fn run_simulation(
         .zip(&accs)
         .map(|(v, a)| (v.name().to_string(), a.finish()))
         .collect();
-    let metrics = world_metrics(sim, &vehicles, error.as_ref(), wall, sim.steps() - first);
+    let mut metrics = world_metrics(sim, &vehicles, error.as_ref(), wall, sim.steps() - first);
+    metrics.build_time_s = build_time_s;
     if let Some(dir) = &opts.out_dir {
         metrics.write(&dir.join("metrics.json"))?;
         for (name, m) in &vehicles {

@@ -270,6 +270,16 @@ pub struct CoilData {
     pub omega0_rad_s: f64,
 }
 
+impl From<&crate::wpt::coil::Coil> for CoilData {
+    fn from(c: &crate::wpt::coil::Coil) -> Self {
+        Self {
+            r_ohm: c.spec.resistance_ohm,
+            l_h: c.inductance_h,
+            omega0_rad_s: c.omega_rad_s,
+        }
+    }
+}
+
 impl CoilData {
     /// Reactance at the drive frequency `omega_rad_s` (0 at its own resonance), Ω.
     pub fn reactance_ohm(&self, omega_rad_s: f64) -> f64 {

@@ -395,7 +395,7 @@ impl Pads {
                     n,
                 ),
                 cross_h: self.cross_h.clone(),
-                pads: self.pads.iter().map(|p| coil_data(&p.coil)).collect(),
+                pads: self.pads.iter().map(|p| (&*p.coil).into()).collect(),
                 m_h: vec![0.0; n],
                 k: vec![0.0; n],
             })
@@ -410,14 +410,6 @@ impl Pads {
             k_on: self.spec.k_on,
             cutoff_m: self.spec.cutoff_distance_m,
         })
-    }
-}
-
-fn coil_data(c: &Coil) -> crate::wpt::charger::CoilData {
-    crate::wpt::charger::CoilData {
-        r_ohm: c.spec.resistance_ohm,
-        l_h: c.inductance_h,
-        omega0_rad_s: c.omega_rad_s,
     }
 }
 
@@ -556,7 +548,7 @@ impl Receiver {
                 load_a: 0.0,
                 cells_series: 1,
             };
-            let rx = coil_data(&self.coil);
+            let rx = crate::wpt::charger::CoilData::from(&*self.coil);
             let s = c.regulated.evaluate(
                 &c.m_h,
                 &c.k,
