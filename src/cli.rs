@@ -185,91 +185,42 @@ fn coupling(
     tilt_rad: f64,
     csv: bool,
 ) -> anyhow::Result<()> {
-    use crate::wpt::circuit as wpt;
-    use crate::wpt::coil::{Coil, mutual, pose};
     let w = World::load(world)?;
-    let entry = match vehicle {
-        Some(name) => w.vehicle(name).with_context(|| {
-            let known: Vec<&str> = w.vehicles.iter().map(|v| v.name.as_str()).collect();
-            format!(
-                "{}: no vehicle `{name}` (known: {})",
-                world.display(),
-                known.join(", ")
-            )
-        })?,
-        None => w
-            .vehicles
-            .iter()
-            .find(|v| v.spec.receiver.is_some())
-            .with_context(|| format!("{}: no vehicle has a [vehicle.receiver]", world.display()))?,
-    };
-    let receiver = entry.spec.receiver.as_ref().with_context(|| {
-        format!(
-            "{}: vehicle `{}` has no [vehicle.receiver]",
-            world.display(),
-            entry.name
-        )
-    })?;
-    let spec = w
-        .spec
-        .coil
-        .as_ref()
-        .with_context(|| format!("{}: the world has no [coil]", world.display()))?;
-    let t = spec
-        .transmitter
-        .first()
-        .with_context(|| format!("{}: no [[coil.transmitter]]", world.display()))?;
-    let dir = world.parent().unwrap_or_else(|| std::path::Path::new("."));
-    let tx = Coil::load(&dir.join(&t.file))?;
-    let rx = Coil::load(&dir.join(&receiver.file))?;
-    anyhow::ensure!(
-        offset_m.is_finite() && tilt_rad.is_finite(),
-        "offset and tilt must be finite"
-    );
     let (a, b, step) = parse_range(gap)?;
-    let (q1, q2) = (tx.quality(), rx.quality());
-    let l12 = (tx.inductance_h * rx.inductance_h).sqrt();
-    // A regulated link: the chain at its settings, charging the vehicle's pack at rest.
-    let regulated = spec.inverter.map(|inv| {
-        let charger = receiver.charger.unwrap_or_default();
-        let pack = entry
-            .spec
-            .battery
-            .as_ref()
-            .map(crate::power::onboard::Onboard::from_spec);
-        (inv, charger, pack)
-    });
-    let f_hz = tx.omega_rad_s / std::f64::consts::TAU;
+    let n = ((b - a) / step + 1e-9).floor() as usize;
+    let gaps: Vec<f64> = (0..=n).map(|i| a + step * i as f64).collect();
+    let c = crate::wpt::curve::coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
+    let regulated = c.inverter.is_some();
     if csv {
         print!("gap_m,offset_m,tilt_rad,mutual_h,m_sign,k,eta_max,");
-        if regulated.is_some() {
+        if regulated {
             println!("p_load_w,i1_a,v_dc_v,pad_state,eta_chain");
         } else {
             println!("optimal_load_ohm,eta_at_load,p_load_w");
         }
     } else {
-        let drive = match &regulated {
-            Some((inv, c, _)) => format!(
+        let drive = match (c.inverter, c.charger) {
+            (Some(inv), Some(ch)) => format!(
                 "regulated: bus {} V, I1 ≤ {} A, DC link {} V, CC {} A",
-                inv.bus_voltage_v, inv.current_limit_a, c.dc_link_v, c.cc_current_a
+                inv.bus_voltage_v, inv.current_limit_a, ch.dc_link_v, ch.cc_current_a
             ),
-            None => format!(
+            _ => format!(
                 "load {} Ω, {} V",
-                receiver.load_ohm.unwrap_or(f64::NAN),
-                t.drive_voltage_v.unwrap_or(f64::NAN)
+                c.load_ohm.unwrap_or(f64::NAN),
+                c.drive_voltage_v.unwrap_or(f64::NAN)
             ),
         };
         println!(
             "{} ↔ {}: L1 = {:.2} µH, L2 = {:.2} µH, Q1 = {:.1}, Q2 = {:.1}, f = {:.0} Hz, {drive}",
-            tx.spec.name,
-            rx.spec.name,
-            tx.inductance_h * 1e6,
-            rx.inductance_h * 1e6,
-            q1,
-            q2,
-            f_hz,
+            c.transmitter,
+            c.receiver,
+            c.l1_h * 1e6,
+            c.l2_h * 1e6,
+            c.q1,
+            c.q2,
+            c.frequency_hz,
         );
-        if regulated.is_some() {
+        if regulated {
             println!(
                 "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9}",
                 "gap m",
@@ -290,19 +241,11 @@ fn coupling(
             );
         }
     }
-    let mut g = a;
-    while g <= b + 1e-9 {
-        let m = mutual(&tx, &rx, &pose(g, offset_m, tilt_rad));
-        let k = (m / l12).abs();
+    for p in &c.points {
+        let (g, k, em, m) = (p.gap_m, p.k, p.eta_max, p.mutual_h);
         let sign = if m < 0.0 { -1 } else { 1 };
-        let em = wpt::eta_max(k, q1, q2);
-        if let Some((inv, charger, pack)) = &regulated {
-            let s = regulated_point(*inv, *charger, spec.k_on, pack.as_ref(), &tx, &rx, m);
-            let eta = if s.p_bus_w > 0.0 {
-                s.p_battery_in_w / s.p_bus_w
-            } else {
-                0.0
-            };
+        if let Some(s) = p.chain {
+            let eta = p.eta_chain.unwrap_or(0.0);
             if csv {
                 println!(
                     "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{:.4},{:.4},{:.4},{:?},{eta:.6}",
@@ -325,78 +268,26 @@ fn coupling(
                 );
             }
         } else {
-            let (load_ohm, drive_v) = (
-                receiver.load_ohm.unwrap_or(f64::NAN),
-                t.drive_voltage_v.unwrap_or(f64::NAN),
-            );
-            let p = wpt::solve(
-                &[wpt::Drive {
-                    mutual_h: m,
-                    voltage_v: drive_v,
-                    r1_ohm: tx.spec.resistance_ohm,
-                }],
-                rx.omega_rad_s,
-                rx.spec.resistance_ohm,
-                load_ohm,
-            );
-            let ro = wpt::optimal_load(rx.spec.resistance_ohm, k, q1, q2);
+            let ro = p.optimal_load_ohm.unwrap_or(f64::NAN);
+            let eta = p.eta_at_load.unwrap_or(f64::NAN);
             if csv {
                 println!(
-                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{ro:.5},{:.6},{:.4}",
+                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{ro:.5},{eta:.6},{:.4}",
                     m.abs(),
-                    p.efficiency,
-                    p.load_w
+                    p.p_load_w
                 );
             } else {
                 println!(
                     "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
                     m.abs() * 1e6,
                     em * 100.0,
-                    p.efficiency * 100.0,
-                    p.load_w
+                    eta * 100.0,
+                    p.p_load_w
                 );
             }
         }
-        g += step;
     }
     Ok(())
-}
-
-/// The regulated chain's steady operating point at mutual inductance `m_h` (after its soft
-/// start), charging `pack` at rest (a pack at its nominal 3.7 V a cell when none is given).
-fn regulated_point(
-    inv: crate::wpt::charger::InverterSpec,
-    charger: crate::wpt::charger::ChargerSpec,
-    k_on: f64,
-    pack: Option<&crate::power::onboard::Onboard>,
-    tx: &crate::wpt::coil::Coil,
-    rx: &crate::wpt::coil::Coil,
-    m_h: f64,
-) -> crate::wpt::charger::ChainSample {
-    use crate::wpt::charger::{BatteryView, CoilData, RegulatedChain};
-    let data = CoilData::from;
-    let view = pack.and_then(|p| p.view(0.0)).unwrap_or(BatteryView {
-        source_v: 14.8,
-        ocv_v: 14.8,
-        r0_ohm: 0.05,
-        load_a: 0.0,
-        cells_series: 4,
-    });
-    let k = m_h / (tx.inductance_h * rx.inductance_h).sqrt();
-    let mut chain = RegulatedChain::new(inv, charger, k_on, 1);
-    let mut s = Default::default();
-    for _ in 0..3 {
-        s = chain.evaluate(
-            &[m_h],
-            &[k],
-            &[data(tx)],
-            &[0.0],
-            &data(rx),
-            &view,
-            inv.soft_start_s,
-        );
-    }
-    s
 }
 
 fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {

@@ -295,6 +295,14 @@ impl World {
         Self::build(base_dir.join("<world built in code>"), String::new(), spec)
     }
 
+    /// The same world with every random stream seeded from `seed` instead (the copies of a
+    /// batch, the runs of a Monte Carlo study).
+    pub fn with_seed(&self, seed: u64) -> Result<Self> {
+        let mut spec = self.spec.clone();
+        spec.seed = seed;
+        Self::build(self.path.clone(), self.source.clone(), spec)
+    }
+
     fn build(path: PathBuf, source: String, spec: WorldSpec) -> Result<Self> {
         let mut world = World {
             path,

@@ -3,7 +3,9 @@
 //! **Position** (small-angle, documented choice): per axis a PID with acceleration and velocity
 //! feed-forward, `a = a_ref + K_p·e + K_d·ė + K_i·∫e`, with all three poles at `−p`
 //! (`K_d = 3p`, `K_p = 3p²`, `K_i = p³`; `p_xy` horizontally, `p_z` vertically). The integral is
-//! clamped so that it never commands more than `integral_accel_limit_m_s2` (anti-windup).
+//! clamped so that it never commands more than `integral_accel_limit_m_s2` (anti-windup), and
+//! the vertical demand is held within ±½ g ([`VERTICAL_ACCEL_LIMIT_G`]) so that a step in the
+//! reference does not take the attitude loop's thrust headroom.
 //! Gravity is fed forward: collective thrust `T = m·(g + a_z)/(cos φ·cos θ)`. Attitude
 //! references from the horizontal acceleration in the yaw frame, `θ_ref = a_x'/g`,
 //! `φ_ref = −a_y'/g` (Z up: a positive pitch about +y tilts the thrust towards +x, a positive
@@ -22,6 +24,10 @@
 use rapier3d::na::{DMatrix, Vector3};
 
 use super::trajectory::TrajectorySample;
+
+/// The vertical acceleration demand's limit, in g: a step in the reference is flown at no more
+/// than half a g up or down, leaving the rotors the headroom the attitude loop needs.
+pub const VERTICAL_ACCEL_LIMIT_G: f64 = 0.5;
 
 /// `[vehicle.control]` gains of a multirotor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -158,6 +164,11 @@ impl MultirotorController {
             self.integral[k] = (self.integral[k] + e * dt_s).clamp(-limit, limit);
             *a = r.acceleration_m_s2[k] + 3.0 * p * p * e + 3.0 * p * ed + ki * self.integral[k];
         }
+        // A step in the reference (a new setpoint) asks for more than the rotors have: the
+        // vertical demand is held within ±VERTICAL_ACCEL_LIMIT_G·g so that the thrust keeps
+        // headroom for the attitude loop (the horizontal demand is held by the tilt limit).
+        let a_lim = VERTICAL_ACCEL_LIMIT_G * self.g;
+        acc[2] = acc[2].clamp(-a_lim, a_lim);
         let (phi, theta, psi) = (s.rpy_rad[0], s.rpy_rad[1], s.rpy_rad[2]);
         let (sy, cy) = psi.sin_cos();
         let ax = cy * acc[0] + sy * acc[1];

@@ -1,8 +1,9 @@
 //! The column tables of `timeseries.csv`, one per vehicle type plus the per-rotor and link
-//! blocks. A header and its rows are both written from these tables, so they cannot drift
-//! apart.
+//! blocks, and a vehicle's [`Layout`] over them. A header and its rows — in the CSV, in
+//! `metrics.json`'s final state, in the Python package's `state()` — all come from these
+//! tables, so they cannot drift apart.
 
-use crate::sim::{BenchSample, MultirotorSample, RotorSample};
+use crate::sim::{BenchSample, MultirotorSample, RotorSample, SampleRef, Vehicle};
 use crate::wpt::charger::ChainSample;
 use crate::wpt::link::LinkSample;
 
@@ -133,3 +134,108 @@ pub const CHAIN: &[Column<ChainSample>] = &[
     col!("battery_soc", Float, |c| c.battery_soc),
     col!("battery_v", Float, |c| c.battery_v),
 ];
+
+/// The columns of one vehicle's rows: its type's block, `rotor{i}_…` for each rotor, the link's
+/// and the regulated chain's blocks when it has them. A chain column whose name the vehicle's
+/// own block already has (a multirotor's `battery_v`) is left out, so every name is unique.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    names: Vec<String>,
+    formats: Vec<Format>,
+    link: bool,
+    chain: bool,
+    chain_keep: Vec<bool>,
+}
+
+impl Layout {
+    /// The layout of `vehicle`'s rows.
+    pub fn of(vehicle: &Vehicle) -> Self {
+        let link = vehicle.link().is_some();
+        let chain = vehicle.link().is_some_and(|l| l.chain.is_some());
+        let mut names: Vec<String> = Vec::new();
+        let mut formats = Vec::new();
+        let mut push = |n: String, f: Format| {
+            names.push(n);
+            formats.push(f);
+        };
+        match vehicle.sample() {
+            SampleRef::Bench(_) => BENCH.iter().for_each(|c| push(c.name.into(), c.format)),
+            SampleRef::Multirotor(_) => MULTIROTOR
+                .iter()
+                .for_each(|c| push(c.name.into(), c.format)),
+        }
+        for i in 1..=vehicle.rotors().len() {
+            ROTOR
+                .iter()
+                .for_each(|c| push(format!("rotor{i}_{}", c.name), c.format));
+        }
+        if link {
+            LINK.iter().for_each(|c| push(c.name.into(), c.format));
+        }
+        let mut chain_keep = vec![false; CHAIN.len()];
+        if chain {
+            for (keep, c) in chain_keep.iter_mut().zip(CHAIN) {
+                *keep = !names.iter().any(|n| n == c.name);
+                if *keep {
+                    names.push(c.name.into());
+                    formats.push(c.format);
+                }
+            }
+        }
+        Self {
+            names,
+            formats,
+            link,
+            chain,
+            chain_keep,
+        }
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// How each column is printed, in order.
+    pub fn formats(&self) -> &[Format] {
+        &self.formats
+    }
+
+    /// Calls `f` with each column's value of `vehicle`'s current sample, in order (nothing
+    /// allocated). `vehicle` must be the one the layout was made for.
+    pub fn visit(&self, vehicle: &Vehicle, mut f: impl FnMut(f64)) {
+        fn block<S>(cols: &[Column<S>], s: &S, f: &mut impl FnMut(f64)) {
+            cols.iter().for_each(|c| f((c.get)(s)));
+        }
+        match vehicle.sample() {
+            SampleRef::Bench(s) => block(BENCH, s, &mut f),
+            SampleRef::Multirotor(s) => block(MULTIROTOR, s, &mut f),
+        }
+        for r in vehicle.rotors() {
+            block(ROTOR, r, &mut f);
+        }
+        if self.link {
+            block(LINK, &vehicle.link().copied().unwrap_or_default(), &mut f);
+        }
+        if self.chain {
+            let c = vehicle.link().and_then(|l| l.chain).unwrap_or_default();
+            for (col, keep) in CHAIN.iter().zip(&self.chain_keep) {
+                if *keep {
+                    f((col.get)(&c));
+                }
+            }
+        }
+    }
+
+    /// The current sample of `vehicle` as (name, value) pairs, in order.
+    pub fn values(&self, vehicle: &Vehicle) -> Vec<(String, f64)> {
+        let mut out = Vec::with_capacity(self.names.len());
+        let mut names = self.names.iter();
+        self.visit(vehicle, |v| {
+            if let Some(n) = names.next() {
+                out.push((n.clone(), v));
+            }
+        });
+        out
+    }
+}

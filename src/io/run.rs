@@ -263,8 +263,9 @@ fn run_built(
     metrics.build_time_s = build_time_s;
     if let Some(dir) = &opts.out_dir {
         metrics.write(&dir.join("metrics.json"))?;
-        for (name, m) in &vehicles {
-            m.write(&dir.join(name).join("metrics.json"))?;
+        for ((name, m), v) in vehicles.iter().zip(sim.vehicles()) {
+            let last = super::columns::Layout::of(v).values(v);
+            m.write_with_final_state(&dir.join(name).join("metrics.json"), &last)?;
         }
     }
     let warnings = recorded.transpose()?.unwrap_or_default();

@@ -1,11 +1,12 @@
 //! Wireless power: coils as parry polylines with their inductances (Neumann, Maxwell, the loop
 //! vector potential), pose tables and their cache, the series–series resonant circuit, the
-//! links between the world's pads and each vehicle's receiver, and the coupling map.
+//! links between the world's pads and each vehicle's receiver, the coupling map and curve.
 
 pub mod cache;
 pub mod charger;
 pub mod circuit;
 pub mod coil;
+pub mod curve;
 pub mod inductance;
 pub mod link;
 pub mod map;

@@ -1,0 +1,83 @@
+"""Throughput of dronecoil from Python (a benchmark script, not a test).
+
+    python python/bench/perf.py [--quick]
+
+Prints, on this machine:
+  1. `Simulation.step()` called once per physics step from Python, on paper 000's bench
+     world and on the pad-hover quadrotor; and `step(1000)` (the loop in Rust) for scale;
+  2. the Gymnasium env `dronecoil/PadHover-v0` (physics 1 kHz, control 100 Hz) with a random
+     policy: env-steps/s and physics steps/s, observation and reward included;
+  3. `BatchSim` vehicle-steps/s at n = 64 and 256 on both cores (the pad-hover world,
+     10 substeps a call, the vehicles' own controllers and the same with rotor commands).
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import sys
+import time
+
+import numpy as np
+
+import dronecoil
+from dronecoil.envs import PadHoverEnv
+
+
+def rate(fn, count: int, repeat: int = 3) -> float:
+    best = 0.0
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        best = max(best, count / (time.perf_counter() - t0))
+    return best
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    k = 1 if quick else 5
+    print(f"dronecoil {dronecoil.__version__}, Python {platform.python_version()}, "
+          f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    for name in ("bench_hover_pitch", "pad_hover"):
+        w = dronecoil.World.load(dronecoil.shipped_world(name)).with_seed(1)
+        sim = dronecoil.Simulation(w)
+        sim.step(500)
+        n = 20000 * k
+
+        def one_by_one():
+            for _ in range(n):
+                sim.step()
+
+        r1 = rate(one_by_one, n)
+        r2 = rate(lambda: sim.step(n), n)
+        print(f"Simulation.step() from Python, {name}: {r1:,.0f} steps/s "
+              f"(step({n}) in Rust: {r2:,.0f})")
+    env = PadHoverEnv()
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    n = 4000 * k
+    actions = [env.action_space.sample() for _ in range(n)]
+
+    def episodes():
+        for a in actions:
+            _, _, term, trunc, _ = env.step(a)
+            if term or trunc:
+                env.reset()
+
+    r = rate(episodes, n)
+    print(f"PadHover-v0, random policy: {r:,.0f} env-steps/s = {10 * r:,.0f} physics steps/s "
+          "(resets included)")
+    w = dronecoil.World.load(dronecoil.shipped_world("pad_hover"))
+    for n in (64, 256):
+        b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
+        calls = max(40 * k * 64 // n, 5)
+        r_own = rate(lambda: [b.step(None) for _ in range(calls)], calls * n * 10)
+        omega = np.full((n, 4), b.hover_omega_rad_s() * 0.985)
+        b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
+        r_cmd = rate(lambda: [b.step(omega) for _ in range(calls)], calls * n * 10)
+        print(f"BatchSim n = {n}: {r_own:,.0f} vehicle-steps/s (own controllers), "
+              f"{r_cmd:,.0f} (rotor commands from NumPy)")
+
+
+if __name__ == "__main__":
+    main()

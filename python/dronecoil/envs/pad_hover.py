@@ -1,0 +1,241 @@
+"""``dronecoil/PadHover-v0``: learn to hold a quadrotor over a charging pad at the coil gap.
+
+The world (``worlds/pad_hover.toml``, shipped in the package): the quadrotor of
+``models/quadrotor.urdf`` starts hovering over one transmitter pad on a 3 cm slab at the paper's
+0.1 m coil gap; its current sensors carry 0.1 A of noise; the pad's inverter regulates its
+current and a CC/CV charger fills the 4S pack. Physics at 1 kHz, control at 100 Hz (10 physics
+steps per environment step).
+
+**Action** — ``Box(-1, 1, (4,))``: normalised rotor speed references,
+``omega_ref = omega_hover · (1 + action_span · a)`` for each rotor in the model's order
+(``omega_hover`` = the free-air hover speed, 521 rad/s; ``action_span`` = 0.15). The motors
+follow their references through the ESC and motor models, so the thrust lags the command.
+
+**Observation** — ``Box(-inf, inf, (15,), float32)``, what an onboard computer has:
+``roll, pitch`` (rad: an attitude estimator's output, taken from the truth), the body rates
+``p, q, r`` (rad/s: a gyro, noise-free), the body-frame specific force ``f_x, f_y, f_z`` (m/s²:
+a delta-velocity accelerometer over the control period), each rotor's height above the surface
+from its motor current (m: paper 000's estimator, noisy), the plane-fit height of the hub
+centroid (m) and the power the receiver delivers (W / 100). No position or velocity: without a
+navigation filter (GNSS, an EKF) an onboard computer does not have them.
+
+**Reward** per step: ``1 − min((e_gap / 0.02 m)², 4) + 0.5 · min(P / 100 W, 1)
+− 0.02 · mean(a²)``, with ``e_gap`` the true coil gap's error from 0.1 m and ``P`` the power
+into the pack.
+
+**Termination** on a crash (any contact with the ground, the slab or another body), a tilt
+beyond 0.8 rad, a drift of more than 0.3 m off the pad's axis, a gap error beyond 0.15 m, or
+a run that cannot go on (the pack at its cut-off: ``info["failed"]``);
+**truncation** after ``max_episode_steps`` (500: 5 s).
+
+Episodes differ by their seed (the sensors' noise streams); every episode starts in the same
+hover, after 0.1 s on the vehicle's own controller (the estimator's first samples).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Tuple
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from .. import BatchSim, World, shipped_world
+
+#: The observation's columns (BatchSim names), in order.
+OBS_COLUMNS = (
+    "roll_rad",
+    "pitch_rad",
+    "p_rad_s",
+    "q_rad_s",
+    "r_rad_s",
+    "f_body_x_m_s2",
+    "f_body_y_m_s2",
+    "f_body_z_m_s2",
+    "rotor1_height_est_m",
+    "rotor2_height_est_m",
+    "rotor3_height_est_m",
+    "rotor4_height_est_m",
+    "z_est_m",
+    "p_received_w",
+)
+#: Truth used by the reward and the termination (not observed).
+TRUTH_COLUMNS = ("gap_m", "p_battery_in_w", "x_m", "y_m")
+_COLUMNS = OBS_COLUMNS + TRUTH_COLUMNS
+_P_SCALE_W = 100.0
+#: Physics steps an episode's vehicle flies on its own hover controller before the agent takes
+#: over (0.1 s: the current-based estimator's first samples, the charger's soft start).
+WARMUP_STEPS = 100
+
+
+class _Core:
+    """The environments' shared logic over ``n`` copies (NumPy over the copies)."""
+
+    def __init__(
+        self,
+        n: int,
+        world: Optional[str],
+        target_gap_m: float,
+        action_span: float,
+        max_episode_steps: int,
+        substeps: int,
+        threads: int,
+    ) -> None:
+        path = world if world is not None else shipped_world("pad_hover")
+        self.world = World.load(path)
+        self.batch = BatchSim(
+            self.world,
+            n,
+            seeds=list(range(n)),
+            columns=list(_COLUMNS),
+            substeps=substeps,
+            threads=threads,
+            on_error="flag",
+        )
+        self.n = n
+        self.target_gap_m = target_gap_m
+        self.action_span = action_span
+        self.max_episode_steps = max_episode_steps
+        self.omega_hover = self.batch.hover_omega_rad_s()
+        self.rotors = self.batch.rotors
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.contacts0 = np.zeros(n, dtype=np.uint64)
+        self._obs = len(OBS_COLUMNS)
+
+    def split(self, raw: np.ndarray) -> np.ndarray:
+        obs = raw[:, : self._obs].astype(np.float32)
+        obs[:, -1] /= _P_SCALE_W
+        return obs
+
+    def reset(self, indices: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+        raw = self.batch.reset(
+            [int(i) for i in indices], [int(s) for s in seeds], warmup_steps=WARMUP_STEPS
+        )
+        self.steps[indices] = 0
+        self.contacts0[indices] = self.batch.contact_counts()[indices]
+        return raw
+
+    def step(self, actions: np.ndarray):
+        a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
+        omega = self.omega_hover * (1.0 + self.action_span * a)
+        raw = self.batch.step(omega)
+        self.steps += 1
+        k = self._obs
+        gap, p_batt, x, y = raw[:, k], raw[:, k + 1], raw[:, k + 2], raw[:, k + 3]
+        e_gap = gap - self.target_gap_m
+        reward = (
+            1.0
+            - np.minimum((e_gap / 0.02) ** 2, 4.0)
+            + 0.5 * np.minimum(np.maximum(p_batt, 0.0) / _P_SCALE_W, 1.0)
+            - 0.02 * np.mean(a**2, axis=1)
+        )
+        crashed = self.batch.contact_counts() > self.contacts0
+        roll, pitch = raw[:, 0], raw[:, 1]
+        tilted = np.maximum(np.abs(roll), np.abs(pitch)) > 0.8
+        drifted = np.hypot(x, y) > 0.3
+        lost = ~np.isfinite(gap) | (np.abs(e_gap) > 0.15)
+        failed = self.batch.failed()
+        terminated = crashed | tilted | drifted | lost | failed
+        reward = np.where(failed, 0.0, reward)
+        truncated = ~terminated & (self.steps >= self.max_episode_steps)
+        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
+        return raw, reward, terminated, truncated, info
+
+
+def _spaces(rotors: int) -> Tuple[spaces.Box, spaces.Box]:
+    obs = spaces.Box(-np.inf, np.inf, shape=(len(OBS_COLUMNS),), dtype=np.float32)
+    act = spaces.Box(-1.0, 1.0, shape=(rotors,), dtype=np.float32)
+    return obs, act
+
+
+class PadHoverEnv(gym.Env):
+    """One quadrotor over a charging pad (see the module's docstring for the spaces, the
+    reward and the termination)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(
+        self,
+        world: Optional[str] = None,
+        target_gap_m: float = 0.1,
+        action_span: float = 0.15,
+        max_episode_steps: int = 500,
+        substeps: int = 10,
+    ) -> None:
+        self._core = _Core(1, world, target_gap_m, action_span, max_episode_steps, substeps, 1)
+        self.observation_space, self.action_space = _spaces(self._core.rotors)
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        episode_seed = int(self.np_random.integers(0, 2**63 - 1))
+        raw = self._core.reset(np.array([0]), np.array([episode_seed]))
+        return self._core.split(raw)[0], {"seed": episode_seed}
+
+    def step(self, action):
+        raw, reward, terminated, truncated, info = self._core.step(
+            np.asarray(action, dtype=np.float64).reshape(1, -1)
+        )
+        info1 = {k: (v[0].item() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
+        return (
+            self._core.split(raw)[0],
+            float(reward[0]),
+            bool(terminated[0]),
+            bool(truncated[0]),
+            info1,
+        )
+
+
+class PadHoverVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`PadHoverEnv` stepped together in Rust on every core
+    (:class:`dronecoil.BatchSim`); a finished copy is reset on the next ``step`` (Gymnasium's
+    next-step autoreset), returning its first observation with reward 0."""
+
+    metadata = {"render_modes": [], "autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(
+        self,
+        num_envs: int = 8,
+        world: Optional[str] = None,
+        target_gap_m: float = 0.1,
+        action_span: float = 0.15,
+        max_episode_steps: int = 500,
+        substeps: int = 10,
+        threads: int = 0,
+    ) -> None:
+        self._core = _Core(
+            num_envs, world, target_gap_m, action_span, max_episode_steps, substeps, threads
+        )
+        self.num_envs = num_envs
+        self.single_observation_space, self.single_action_space = _spaces(self._core.rotors)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self._rng = np.random.default_rng()
+        self._done = np.zeros(num_envs, dtype=bool)
+
+    def _seeds(self, k: int) -> np.ndarray:
+        return self._rng.integers(0, 2**63 - 1, size=k)
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        idx = np.arange(self.num_envs)
+        raw = self._core.reset(idx, self._seeds(self.num_envs))
+        self._done[:] = False
+        return self._core.split(raw), {}
+
+    def step(self, actions):
+        done = np.flatnonzero(self._done)
+        raw, reward, terminated, truncated, info = self._core.step(actions)
+        if done.size:
+            raw = self._core.reset(done, self._seeds(done.size))
+            reward[done] = 0.0
+            terminated[done] = False
+            truncated[done] = False
+        self._done = terminated | truncated
+        return self._core.split(raw), reward, terminated, truncated, info

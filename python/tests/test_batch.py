@@ -1,0 +1,70 @@
+"""BatchSim: n copies stepped together in Rust; the same seed gives the same copy, different
+seeds give different noise."""
+
+from __future__ import annotations
+
+import dronecoil
+import numpy as np
+import pytest
+
+from conftest import ROOT
+
+
+@pytest.fixture(scope="module")
+def world():
+    # Current-sensor noise on (0.1 A): the seed reaches the measured currents.
+    return dronecoil.World.load(ROOT / "worlds" / "pad_hover.toml")
+
+
+def test_copies_with_the_same_seed_are_identical(world):
+    b = dronecoil.BatchSim(world, 4, seeds=[7, 7, 7, 7], substeps=10)
+    omega = np.full((4, 4), b.hover_omega_rad_s() * 0.97)
+    for _ in range(30):
+        obs = b.step(omega)
+    assert obs.shape == (4, len(b.columns))
+    for i in range(1, 4):
+        assert np.array_equal(obs[0], obs[i])
+
+
+def test_copies_with_different_seeds_differ_in_their_noise_only(world):
+    b = dronecoil.BatchSim(world, 3, seeds=[1, 2, 3], substeps=10)
+    for _ in range(30):
+        obs = b.step(None)
+    meas = b.columns.index("rotor1_current_meas_a")
+    true = b.columns.index("rotor1_current_a")
+    assert len(set(obs[:, meas])) == 3
+    # The built-in controller flies on the truth: the noise does not reach the current itself.
+    assert np.ptp(obs[:, true]) < 1e-9
+
+
+def test_the_same_seed_steps_the_same_as_a_single_simulation(world):
+    b = dronecoil.BatchSim(world.with_seed(5), 2, seeds=[5, 6], substeps=7)
+    sim = dronecoil.Simulation(world.with_seed(5))
+    omega = b.hover_omega_rad_s()
+    actions = np.array([[omega * 0.95, omega, omega * 1.02, omega], [omega] * 4])
+    for _ in range(20):
+        obs = b.step(actions)
+        sim.command_rotors("quad", list(actions[0]))
+        sim.step(7)
+    assert np.array_equal(obs[0], sim.state_vector("quad"))
+    assert not np.array_equal(obs[0], obs[1])
+    assert np.allclose(b.time_s(), 20 * 7 * world.dt_s)
+
+
+def test_reset_rebuilds_the_copies_it_names(world):
+    b = dronecoil.BatchSim(world, 2, seeds=[1, 2], substeps=10, columns=["t_s", "z_m"])
+    first = b.observe()
+    b.step(None)
+    obs = b.reset([1], [2])
+    assert obs[0, 0] > 0 and obs[1, 0] == 0.0
+    assert np.array_equal(obs[1], first[1])
+
+
+def test_bad_shapes_and_names_raise(world):
+    b = dronecoil.BatchSim(world, 2, substeps=1)
+    with pytest.raises(dronecoil.CommandError, match="shape"):
+        b.step(np.zeros((3, 4)))
+    with pytest.raises(dronecoil.CommandError, match="no observation"):
+        dronecoil.BatchSim(world, 2, columns=["z_m", "altitude"])
+    with pytest.raises(dronecoil.CommandError, match="seeds"):
+        dronecoil.BatchSim(world, 2, seeds=[1])
