@@ -4,11 +4,14 @@
 //! - `bench_2dof/full_step`: paper 000's bench (bench_hover_pitch, estimator on);
 //! - `quadrotor/full_step`: one quadrotor over a pad (quad_hover_pad);
 //! - `fleet/quad_N`: N quadrotors hovering 3 m apart (noise and estimator on), one thread;
-//! - `fleet_threads/quad_256`: the same with the per-vehicle stages on both cores.
+//! - `fleet_threads/quad_256`: the same with the per-vehicle stages on both cores;
+//! - `copies/quad_N`: N independent one-quadrotor worlds stepped together on rayon (the design
+//!   of the Python package's `BatchSim`).
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use dronecoil::config::entry::Grid;
 use dronecoil::{Simulation, VehicleSpec, World, WorldSpec};
+use rayon::prelude::*;
 use std::hint::black_box;
 use std::path::Path;
 
@@ -77,6 +80,25 @@ fn steps(c: &mut Criterion) {
     g.bench_function(format!("quad_{n}"), |b| {
         b.iter(|| black_box(sim.step()).expect("step"))
     });
+    g.finish();
+    // The design of the Python package's BatchSim: n independent one-quadrotor worlds stepped
+    // together on rayon (each pays rapier's per-world cost that a fleet world shares).
+    let mut g = c.benchmark_group("copies");
+    for n in [64usize, 256] {
+        let one = fleet(1);
+        let mut sims: Vec<Simulation> = (0..n)
+            .map(|i| Simulation::new(&one.with_seed(i as u64)).expect("simulation"))
+            .collect();
+        sims.iter_mut().for_each(warm);
+        g.throughput(Throughput::Elements(n as u64));
+        g.bench_function(format!("quad_{n}"), |b| {
+            b.iter(|| {
+                sims.par_iter_mut()
+                    .try_for_each(|s| s.step())
+                    .expect("step")
+            })
+        });
+    }
     g.finish();
 }
 

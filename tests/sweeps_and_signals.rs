@@ -337,6 +337,9 @@ fn sigterm_stops_a_sweep_keeping_its_table_and_the_runs_for_resume() {
             "worlds/quad_patrol.toml",
             "--set",
             "seed=1,2,3",
+            // Long enough that no run can finish before the signal, however fast the machine.
+            "--set",
+            "duration_s=600",
             "--jobs",
             "2",
             "--out",

@@ -77,7 +77,7 @@ fn rotate_inverse(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
 
 impl Member {
     fn new(world: &World, seed: u64, vehicle: usize, g: f64) -> dronecoil::Result<Self> {
-        let w = world.with_seed(seed)?;
+        let w = world.with_seed(seed);
         let sim = Simulation::new(&w)?;
         let v = &sim.vehicles()[vehicle];
         let vel = v

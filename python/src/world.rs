@@ -47,9 +47,10 @@ impl PyWorld {
     }
 
     /// The same world with every random stream seeded from `seed`.
-    fn with_seed(&self, seed: u64) -> PyResult<Self> {
-        let inner = self.inner.with_seed(seed).map_err(convert::error)?;
-        Ok(Self { inner })
+    fn with_seed(&self, seed: u64) -> Self {
+        Self {
+            inner: self.inner.with_seed(seed),
+        }
     }
 
     /// The vehicles' names, in the world's order.

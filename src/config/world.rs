@@ -297,10 +297,12 @@ impl World {
 
     /// The same world with every random stream seeded from `seed` instead (the copies of a
     /// batch, the runs of a Monte Carlo study).
-    pub fn with_seed(&self, seed: u64) -> Result<Self> {
-        let mut spec = self.spec.clone();
-        spec.seed = seed;
-        Self::build(self.path.clone(), self.source.clone(), spec)
+    pub fn with_seed(&self, seed: u64) -> Self {
+        // The seed is read when a simulation is built, never by validation or the expansion:
+        // the models stay loaded.
+        let mut world = self.clone();
+        world.spec.seed = seed;
+        world
     }
 
     fn build(path: PathBuf, source: String, spec: WorldSpec) -> Result<Self> {

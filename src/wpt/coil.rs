@@ -149,6 +149,30 @@ impl Coil {
         Self::from_source(path, &toml_util::read_text(path)?)
     }
 
+    /// Loads a coil file once per process: a file read again with the same text gives the same
+    /// coil (its windings' polyline and inductances are not built again — a batch of
+    /// simulations rebuilt for every episode would otherwise spend most of its set-up there).
+    pub fn load_shared(path: &Path) -> Result<std::sync::Arc<Self>> {
+        use std::collections::HashMap;
+        use std::sync::{Arc, Mutex, OnceLock};
+        type Cache = Mutex<HashMap<std::path::PathBuf, (String, Arc<Coil>)>>;
+        static CACHE: OnceLock<Cache> = OnceLock::new();
+        let text = toml_util::read_text(path)?;
+        let cache = CACHE.get_or_init(Default::default);
+        if let Some(coil) = cache.lock().ok().and_then(|c| {
+            c.get(path)
+                .filter(|(t, _)| *t == text)
+                .map(|(_, coil)| coil.clone())
+        }) {
+            return Ok(coil);
+        }
+        let coil = Arc::new(Self::from_source(path, &text)?);
+        if let Ok(mut c) = cache.lock() {
+            c.insert(path.to_path_buf(), (text, coil.clone()));
+        }
+        Ok(coil)
+    }
+
     /// A coil from the text of a coil file; `path` names the file in errors.
     pub fn from_source(path: &Path, src: &str) -> Result<Self> {
         let file: CoilFile = toml_util::from_str(path, src)?;

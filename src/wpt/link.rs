@@ -1,8 +1,9 @@
 //! The inductive links inside the simulation: the world's transmitter pads
 //! (`[[coil.transmitter]]`, shared by every vehicle) and each vehicle's receiver
 //! (`[vehicle.receiver]`, on one of its model's links). At the coupling rate a receiver's pose
-//! relative to every pad gives M (from a pose table where the pose is in it, else the exact
-//! integral), k, and the link's powers by [`crate::wpt::circuit::solve`]; the values are held in
+//! relative to every pad gives M (from a pose table where the pose is in it; else — a receiver
+//! tilted out of its offset's plane — from the pad's tabulated vector potential,
+//! [`crate::wpt::field`]; else the exact integral), k, and the link's powers by [`crate::wpt::circuit::solve`]; the values are held in
 //! between. A pad is energised for a receiver when their k reaches `k_on`.
 //!
 //! Each receiver is solved on its own: a pad that two receivers couple to drives each of them as
@@ -12,6 +13,7 @@
 use crate::error::{Error, Result};
 use crate::wpt::circuit::{self, Drive, LinkPower};
 use crate::wpt::coil::{Axis, Coil, MutualTable, table_coordinates};
+use crate::wpt::field::{FieldTable, ReceiverPoints};
 use rapier3d::na::{Isometry3, Translation3, UnitQuaternion};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -273,7 +275,7 @@ impl Pads {
             let coil = match coils.get(&path) {
                 Some(c) => c.clone(),
                 None => {
-                    let c = Arc::new(Coil::load(&path)?);
+                    let c = Coil::load_shared(&path)?;
                     coils.insert(path.clone(), c.clone());
                     c
                 }
@@ -381,7 +383,7 @@ impl Pads {
         load_ohm: f64,
         charger: crate::wpt::charger::ChargerSpec,
     ) -> Result<Receiver> {
-        let coil = Arc::new(Coil::load(path)?);
+        let coil = Coil::load_shared(path)?;
         let tables = (0..self.pads.len())
             .map(|i| self.table(i, &coil, path))
             .collect();
@@ -401,6 +403,8 @@ impl Pads {
             })
         });
         Ok(Receiver {
+            points: ReceiverPoints::of(&coil),
+            fields: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
             coil,
             body_from_receiver,
             load_ohm,
@@ -435,6 +439,10 @@ pub struct Receiver {
     pub load_ohm: f64,
     chain: Option<Box<Chain>>,
     tables: Vec<Option<Arc<MutualTable>>>,
+    /// Each pad's tabulated vector potential, built on the first pose the pose table cannot
+    /// reduce (`None` inside: the pad's coil is not made of circles).
+    fields: Vec<std::sync::OnceLock<Option<Arc<FieldTable>>>>,
+    points: ReceiverPoints,
     drives: Vec<Drive>,
     k_on: f64,
     cutoff_m: f64,
@@ -457,6 +465,14 @@ impl Receiver {
         if let (Some(Some(table)), Some((g, o, t))) = (self.tables.get(i), table_coordinates(&rel))
             && let Some(m) = table.lookup(g, o, t)
         {
+            return (m, gap, false);
+        }
+        let reach_m = self.cutoff_m + self.coil.outer_radius_m();
+        let field = self.fields.get(i).and_then(|f| {
+            f.get_or_init(|| crate::wpt::field::shared(&pad.coil, reach_m))
+                .as_ref()
+        });
+        if let Some(m) = field.and_then(|f| f.mutual(&self.points, &rel)) {
             return (m, gap, false);
         }
         (

@@ -1,5 +1,5 @@
 //! Wireless power: coils as parry polylines with their inductances (Neumann, Maxwell, the loop
-//! vector potential), pose tables and their cache, the series–series resonant circuit, the
+//! vector potential), pose tables and their cache, the transmitters' tabulated vector potential, the series–series resonant circuit, the
 //! links between the world's pads and each vehicle's receiver, the coupling map and curve.
 
 pub mod cache;
@@ -7,6 +7,7 @@ pub mod charger;
 pub mod circuit;
 pub mod coil;
 pub mod curve;
+pub mod field;
 pub mod inductance;
 pub mod link;
 pub mod map;
