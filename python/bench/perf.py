@@ -18,9 +18,8 @@ import platform
 import sys
 import time
 
-import numpy as np
-
 import dronecoil
+import numpy as np
 from dronecoil.envs import PadHoverEnv
 
 
@@ -36,8 +35,10 @@ def rate(fn, count: int, repeat: int = 3) -> float:
 def main() -> None:
     quick = "--quick" in sys.argv
     k = 1 if quick else 5
-    print(f"dronecoil {dronecoil.__version__}, Python {platform.python_version()}, "
-          f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}")
+    print(
+        f"dronecoil {dronecoil.__version__}, Python {platform.python_version()}, "
+        f"{os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
+    )
     for name in ("bench_hover_pitch", "pad_hover"):
         w = dronecoil.World.load(dronecoil.shipped_world(name)).with_seed(1)
         sim = dronecoil.Simulation(w)
@@ -50,8 +51,10 @@ def main() -> None:
 
         r1 = rate(one_by_one, n)
         r2 = rate(lambda: sim.step(n), n)
-        print(f"Simulation.step() from Python, {name}: {r1:,.0f} steps/s "
-              f"(step({n}) in Rust: {r2:,.0f})")
+        print(
+            f"Simulation.step() from Python, {name}: {r1:,.0f} steps/s "
+            f"(step({n}) in Rust: {r2:,.0f})"
+        )
     env = PadHoverEnv()
     env.action_space.seed(0)
     env.reset(seed=0)
@@ -65,8 +68,10 @@ def main() -> None:
                 env.reset()
 
     r = rate(episodes, n)
-    print(f"PadHover-v0, random policy: {r:,.0f} env-steps/s = {10 * r:,.0f} physics steps/s "
-          "(resets included)")
+    print(
+        f"PadHover-v0, random policy: {r:,.0f} env-steps/s = {10 * r:,.0f} physics steps/s "
+        "(resets included)"
+    )
     w = dronecoil.World.load(dronecoil.shipped_world("pad_hover"))
     for n in (64, 256):
         b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
@@ -75,8 +80,10 @@ def main() -> None:
         omega = np.full((n, 4), b.hover_omega_rad_s() * 0.985)
         b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
         r_cmd = rate(lambda: [b.step(omega) for _ in range(calls)], calls * n * 10)
-        print(f"BatchSim n = {n}: {r_own:,.0f} vehicle-steps/s (own controllers), "
-              f"{r_cmd:,.0f} (rotor commands from NumPy)")
+        print(
+            f"BatchSim n = {n}: {r_own:,.0f} vehicle-steps/s (own controllers), "
+            f"{r_cmd:,.0f} (rotor commands from NumPy)"
+        )
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ from typing import Any, Dict, Optional, Sequence, Union
 
 import numpy as np
 
+from . import _dronecoil
 from ._dronecoil import (
     BatchSim,
     CommandError,
@@ -39,7 +40,6 @@ from ._dronecoil import (
     assets_dir,
     has_rerun,
 )
-from . import _dronecoil
 
 __all__ = [
     "BatchSim",

@@ -45,7 +45,7 @@ class World:
     @property
     def vehicles(self) -> List[str]: ...
     @property
-    def path(self) -> str: ...
+    def path(self) -> "os.PathLike[str]": ...
     @property
     def duration_s(self) -> float: ...
     @property
@@ -116,9 +116,7 @@ class BatchSim:
         threads: int = 0,
         on_error: str = "raise",
     ) -> None: ...
-    def step(
-        self, actions: Optional[npt.NDArray[np.float64]] = None
-    ) -> npt.NDArray[np.float64]:
+    def step(self, actions: Optional[npt.NDArray[np.float64]] = None) -> npt.NDArray[np.float64]:
         """Steps every copy ``substeps`` physics steps on rotor speed references
         ``actions`` ``(n, rotors)`` rad/s (``None``: their own controllers); returns
         ``(n, len(columns))``."""
@@ -157,5 +155,6 @@ def coupling_json(
 ) -> str: ...
 def has_rerun() -> bool:
     """Whether this build writes Rerun recordings (the ``rerun`` feature)."""
-def assets_dir() -> str:
+
+def assets_dir() -> "os.PathLike[str]":
     """The folder of the shipped models and worlds, written on first use."""

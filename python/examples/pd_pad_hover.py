@@ -12,9 +12,8 @@ thrust near the pad.
 
 from __future__ import annotations
 
-import numpy as np
-
 import dronecoil
+import numpy as np
 
 MASS_KG, G, J, ARM_M, C_F = 2.0, 9.81, 0.0252, 0.1767767, 1.8054e-5
 

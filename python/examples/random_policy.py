@@ -10,10 +10,9 @@ from __future__ import annotations
 import sys
 import time
 
+import dronecoil.envs  # noqa: F401  (registers dronecoil/PadHover-v0)
 import gymnasium as gym
 import numpy as np
-
-import dronecoil.envs  # noqa: F401  (registers dronecoil/PadHover-v0)
 from dronecoil.envs import PadHoverVectorEnv
 
 

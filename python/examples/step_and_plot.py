@@ -13,10 +13,9 @@ import sys
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-import dronecoil  # noqa: E402
+import dronecoil
+import matplotlib.pyplot as plt
+import numpy as np
 
 
 def main(out: str = "bench_fig7.png") -> None:

@@ -7,7 +7,6 @@ import json
 
 import dronecoil
 import pytest
-
 from conftest import run_cli
 
 
@@ -46,7 +45,9 @@ def test_python_run_gives_the_cli_runs_metrics(cli_run, root, tmp_path):
     written = json.loads((tmp_path / "bench" / "metrics.json").read_text())
     assert written["final_state"] == pytest.approx(cli_run["final_state"], rel=1e-9)
     header = (tmp_path / "bench" / "timeseries.csv").read_text().splitlines()[0].split(",")
-    assert header == dronecoil.Simulation(dronecoil.World.load(root / "worlds" / "bench_hover_pitch.toml")).columns("bench")
+    assert header == dronecoil.Simulation(
+        dronecoil.World.load(root / "worlds" / "bench_hover_pitch.toml")
+    ).columns("bench")
 
 
 def test_a_recording_without_the_rerun_feature_is_refused_by_name(root, tmp_path):

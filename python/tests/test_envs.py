@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
-from gymnasium.utils.env_checker import check_env
-
-import dronecoil.envs
 from dronecoil.envs import PadHoverEnv, PadHoverVectorEnv
+from gymnasium.utils.env_checker import check_env
 
 
 def test_the_environment_passes_gymnasiums_checker():

@@ -29,7 +29,9 @@ def test_a_non_physical_value_names_its_line_and_field(root, tmp_path):
 
 def test_an_override_of_an_unknown_vehicle_lists_the_known_ones(root):
     with pytest.raises(dronecoil.WorldError, match="bench"):
-        dronecoil.World.load(root / "worlds" / "bench_hover_pitch.toml", {"vehicle.nope.start.z_m": 0.2})
+        dronecoil.World.load(
+            root / "worlds" / "bench_hover_pitch.toml", {"vehicle.nope.start.z_m": 0.2}
+        )
 
 
 def test_commands_to_an_unknown_vehicle_or_the_wrong_rotor_count_raise(root):

@@ -8,6 +8,7 @@ import math
 import dronecoil
 import numpy as np
 import pytest
+from conftest import ROOT
 
 
 def free_air_world(z_m: float = 3.0) -> dronecoil.World:
@@ -27,9 +28,6 @@ def free_air_world(z_m: float = 3.0) -> dronecoil.World:
         },
         base_dir=str(ROOT),
     )
-
-
-from conftest import ROOT  # noqa: E402
 
 
 def test_command_rotors_with_hover_speeds_holds_the_quadrotor_within_5_cm_for_5_s():
@@ -94,7 +92,7 @@ def test_sizing_gives_momentum_theorys_ideal_power():
     assert r["endurance_min"] > 0
 
 
-def test_coupling_k_at_the_gap_follows_maxwell_for_coaxial_coils():
+def test_coupling_falls_with_the_gap_and_its_eta_max_is_the_series_series_closed_form():
     c = dronecoil.coupling(ROOT / "worlds" / "bench_ipt_paper.toml", gaps_m=[0.05, 0.1, 0.15])
     assert np.all(np.diff(c["k"]) < 0), "k falls with the gap"
     assert np.all((c["k"] > 0) & (c["k"] < 1))

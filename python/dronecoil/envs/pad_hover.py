@@ -34,6 +34,7 @@ hover, after 0.1 s on the vehicle's own controller (the estimator's first sample
 
 from __future__ import annotations
 
+import math
 from typing import Any, Dict, Optional, Tuple
 
 import gymnasium as gym
@@ -70,8 +71,42 @@ _P_SCALE_W = 100.0
 WARMUP_STEPS = 100
 
 
+class _Ops:
+    """The few operations the task needs, on Python floats (one environment: a NumPy call on a
+    1-element array costs more than the arithmetic) or on NumPy arrays (the vector form)."""
+
+    def __init__(self, vector: bool) -> None:
+        if vector:
+            self.minimum, self.maximum, self.abs = np.minimum, np.maximum, np.abs
+            self.hypot, self.where = np.hypot, np.where
+            self.nonfinite = lambda v: ~np.isfinite(v)
+        else:
+            self.minimum, self.maximum, self.abs, self.hypot = min, max, abs, math.hypot
+            self.where = lambda c, a, b: a if c else b
+            self.nonfinite = lambda v: not math.isfinite(v)
+
+
+def _outcome(ops: _Ops, raw, k: int, target_gap_m: float, a_sq_mean, crashed, failed):
+    """Reward and termination from the truth columns (index ``k`` on) of an observation row or
+    of the ``(n, m)`` observation's columns."""
+    gap, p_batt, x, y = raw[k], raw[k + 1], raw[k + 2], raw[k + 3]
+    roll, pitch = raw[0], raw[1]
+    e_gap = gap - target_gap_m
+    reward = (
+        1.0
+        - ops.minimum((e_gap / 0.02) ** 2, 4.0)
+        + 0.5 * ops.minimum(ops.maximum(p_batt, 0.0) / _P_SCALE_W, 1.0)
+        - 0.02 * a_sq_mean
+    )
+    tilted = ops.maximum(ops.abs(roll), ops.abs(pitch)) > 0.8
+    drifted = ops.hypot(x, y) > 0.3
+    lost = ops.nonfinite(gap) | (ops.abs(e_gap) > 0.15)
+    terminated = crashed | tilted | drifted | lost | failed
+    return ops.where(failed, 0.0, reward), terminated, gap, p_batt
+
+
 class _Core:
-    """The environments' shared logic over ``n`` copies (NumPy over the copies)."""
+    """The environments' shared state over ``n`` copies."""
 
     def __init__(
         self,
@@ -102,11 +137,11 @@ class _Core:
         self.rotors = self.batch.rotors
         self.steps = np.zeros(n, dtype=np.int64)
         self.contacts0 = np.zeros(n, dtype=np.uint64)
-        self._obs = len(OBS_COLUMNS)
+        self.k = len(OBS_COLUMNS)
 
-    def split(self, raw: np.ndarray) -> np.ndarray:
-        obs = raw[:, : self._obs].astype(np.float32)
-        obs[:, -1] /= _P_SCALE_W
+    def obs(self, raw: np.ndarray) -> np.ndarray:
+        obs = raw[..., : self.k].astype(np.float32)
+        obs[..., -1] /= _P_SCALE_W
         return obs
 
     def reset(self, indices: np.ndarray, seeds: np.ndarray) -> np.ndarray:
@@ -117,31 +152,10 @@ class _Core:
         self.contacts0[indices] = self.batch.contact_counts()[indices]
         return raw
 
-    def step(self, actions: np.ndarray):
-        a = np.clip(np.asarray(actions, dtype=np.float64), -1.0, 1.0)
-        omega = self.omega_hover * (1.0 + self.action_span * a)
-        raw = self.batch.step(omega)
-        self.steps += 1
-        k = self._obs
-        gap, p_batt, x, y = raw[:, k], raw[:, k + 1], raw[:, k + 2], raw[:, k + 3]
-        e_gap = gap - self.target_gap_m
-        reward = (
-            1.0
-            - np.minimum((e_gap / 0.02) ** 2, 4.0)
-            + 0.5 * np.minimum(np.maximum(p_batt, 0.0) / _P_SCALE_W, 1.0)
-            - 0.02 * np.mean(a**2, axis=1)
-        )
-        crashed = self.batch.contact_counts() > self.contacts0
-        roll, pitch = raw[:, 0], raw[:, 1]
-        tilted = np.maximum(np.abs(roll), np.abs(pitch)) > 0.8
-        drifted = np.hypot(x, y) > 0.3
-        lost = ~np.isfinite(gap) | (np.abs(e_gap) > 0.15)
-        failed = self.batch.failed()
-        terminated = crashed | tilted | drifted | lost | failed
-        reward = np.where(failed, 0.0, reward)
-        truncated = ~terminated & (self.steps >= self.max_episode_steps)
-        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
-        return raw, reward, terminated, truncated, info
+    def command(self, actions) -> Tuple[np.ndarray, np.ndarray]:
+        """Clipped actions ``(n, rotors)`` and the rotor speed references they ask for."""
+        a = np.clip(np.asarray(actions, dtype=np.float64).reshape(self.n, -1), -1.0, 1.0)
+        return a, self.omega_hover * (1.0 + self.action_span * a)
 
 
 def _spaces(rotors: int) -> Tuple[spaces.Box, spaces.Box]:
@@ -165,6 +179,7 @@ class PadHoverEnv(gym.Env):
         substeps: int = 10,
     ) -> None:
         self._core = _Core(1, world, target_gap_m, action_span, max_episode_steps, substeps, 1)
+        self._ops = _Ops(vector=False)
         self.observation_space, self.action_space = _spaces(self._core.rotors)
 
     def reset(
@@ -173,20 +188,23 @@ class PadHoverEnv(gym.Env):
         super().reset(seed=seed)
         episode_seed = int(self.np_random.integers(0, 2**63 - 1))
         raw = self._core.reset(np.array([0]), np.array([episode_seed]))
-        return self._core.split(raw)[0], {"seed": episode_seed}
+        return self._core.obs(raw)[0], {"seed": episode_seed}
 
     def step(self, action):
-        raw, reward, terminated, truncated, info = self._core.step(
-            np.asarray(action, dtype=np.float64).reshape(1, -1)
+        c = self._core
+        a, omega = c.command(action)
+        raw = c.batch.step(omega)[0]
+        c.steps[0] += 1
+        crashed = bool(c.batch.contact_counts()[0] > c.contacts0[0])
+        failed = bool(c.batch.failed()[0])
+        a_sq = float(a[0] @ a[0]) / a.shape[1]
+        row = raw.tolist()
+        reward, terminated, gap, p_batt = _outcome(
+            self._ops, row, c.k, c.target_gap_m, a_sq, crashed, failed
         )
-        info1 = {k: (v[0].item() if isinstance(v, np.ndarray) else v) for k, v in info.items()}
-        return (
-            self._core.split(raw)[0],
-            float(reward[0]),
-            bool(terminated[0]),
-            bool(truncated[0]),
-            info1,
-        )
+        truncated = not terminated and c.steps[0] >= c.max_episode_steps
+        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
+        return c.obs(raw), float(reward), bool(terminated), bool(truncated), info
 
 
 class PadHoverVectorEnv(VectorEnv):
@@ -213,6 +231,7 @@ class PadHoverVectorEnv(VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces(self._core.rotors)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
+        self._ops = _Ops(vector=True)
         self._rng = np.random.default_rng()
         self._done = np.zeros(num_envs, dtype=bool)
 
@@ -227,15 +246,25 @@ class PadHoverVectorEnv(VectorEnv):
         idx = np.arange(self.num_envs)
         raw = self._core.reset(idx, self._seeds(self.num_envs))
         self._done[:] = False
-        return self._core.split(raw), {}
+        return self._core.obs(raw), {}
 
     def step(self, actions):
+        c = self._core
         done = np.flatnonzero(self._done)
-        raw, reward, terminated, truncated, info = self._core.step(actions)
+        a, omega = c.command(actions)
+        raw = c.batch.step(omega)
+        c.steps += 1
+        crashed = c.batch.contact_counts() > c.contacts0
+        failed = c.batch.failed()
+        reward, terminated, gap, p_batt = _outcome(
+            self._ops, raw.T, c.k, c.target_gap_m, np.mean(a * a, axis=1), crashed, failed
+        )
+        truncated = ~terminated & (c.steps >= c.max_episode_steps)
+        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
         if done.size:
-            raw = self._core.reset(done, self._seeds(done.size))
+            raw = c.reset(done, self._seeds(done.size))
             reward[done] = 0.0
             terminated[done] = False
             truncated[done] = False
         self._done = terminated | truncated
-        return self._core.split(raw), reward, terminated, truncated, info
+        return c.obs(raw), reward, terminated, truncated, info
