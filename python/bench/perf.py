@@ -6,7 +6,8 @@ Prints, on this machine:
   1. `Simulation.step()` called once per physics step from Python, on paper 000's bench
      world and on the pad-hover quadrotor; and `step(1000)` (the loop in Rust) for scale;
   2. the Gymnasium env `dronecoil/PadHover-v0` (physics 1 kHz, control 100 Hz) with a random
-     policy: env-steps/s and physics steps/s, observation and reward included;
+     policy: env-steps/s and physics steps/s, observation and reward included — the class
+     itself, then through `gym.make` and its wrappers;
   3. `BatchSim` vehicle-steps/s at n = 64 and 256 on both cores (the pad-hover world,
      10 substeps a call, the vehicles' own controllers and the same with rotor commands).
 """
@@ -19,6 +20,7 @@ import sys
 import time
 
 import dronecoil
+import gymnasium as gym
 import numpy as np
 from dronecoil.envs import PadHoverEnv
 
@@ -71,6 +73,14 @@ def main() -> None:
     print(
         f"PadHover-v0, random policy: {r:,.0f} env-steps/s = {10 * r:,.0f} physics steps/s "
         "(resets included)"
+    )
+    env = gym.make("dronecoil/PadHover-v0")
+    env.action_space.seed(0)
+    env.reset(seed=0)
+    r = rate(episodes, n)
+    print(
+        f"  the same through gym.make (Gymnasium's checker and order-enforcing wrappers): "
+        f"{r:,.0f} env-steps/s"
     )
     w = dronecoil.World.load(dronecoil.shipped_world("pad_hover"))
     for n in (64, 256):

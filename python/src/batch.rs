@@ -235,11 +235,7 @@ impl BatchSim {
                 .iter()
                 .position(|v| &v.name == name)
                 .ok_or_else(|| {
-                    let known: Vec<&str> = world.vehicles.iter().map(|v| v.name.as_str()).collect();
-                    convert::CommandError::new_err(format!(
-                        "no vehicle `{name}` (known: {})",
-                        known.join(", ")
-                    ))
+                    convert::unknown_vehicle(name, world.vehicles.iter().map(|v| v.name.as_str()))
                 })?,
             None => 0,
         };

@@ -34,6 +34,12 @@ create_exception!(
      non-finite value."
 );
 
+/// The [`CommandError`] for a vehicle name the world does not have, listing the known ones.
+pub fn unknown_vehicle<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> PyErr {
+    let known: Vec<&str> = known.collect();
+    CommandError::new_err(format!("no vehicle `{name}` (known: {})", known.join(", ")))
+}
+
 /// A plain [`DronecoilError`].
 pub fn plain(message: impl Into<String>) -> PyErr {
     DronecoilError::new_err(message.into())

@@ -100,11 +100,7 @@ impl PySimulation {
             .iter()
             .position(|v| v.name() == name)
             .ok_or_else(|| {
-                let known: Vec<&str> = self.sim.vehicles().iter().map(|v| v.name()).collect();
-                convert::CommandError::new_err(format!(
-                    "no vehicle `{name}` (known: {})",
-                    known.join(", ")
-                ))
+                convert::unknown_vehicle(name, self.sim.vehicles().iter().map(|v| v.name()))
             })
     }
 }

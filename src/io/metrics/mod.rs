@@ -291,21 +291,6 @@ impl WorldMetrics {
         write_json(path, self)
     }
 
-    /// Writes it as JSON with `final_state`: the vehicle's last sample keyed like its
-    /// `timeseries.csv` columns, at full precision (a non-finite value as `null`).
-    pub fn write_with_final_state(&self, path: &Path, final_state: &[(String, f64)]) -> Result<()> {
-        let mut value = serde_json::to_value(self)
-            .map_err(|e| Error::invalid(path, "metrics", e.to_string()))?;
-        if let Some(map) = value.as_object_mut() {
-            let state: serde_json::Map<String, serde_json::Value> = final_state
-                .iter()
-                .map(|(k, v)| (k.clone(), serde_json::json!(v)))
-                .collect();
-            map.insert("final_state".into(), state.into());
-        }
-        write_json(path, &value)
-    }
-
     /// The summary lines printed after a run.
     pub fn summary(&self) -> String {
         let mut s = format!(
