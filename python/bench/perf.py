@@ -8,8 +8,9 @@ Prints, on this machine:
   2. the Gymnasium env `dronecoil/PadHover-v0` (physics 1 kHz, control 100 Hz) with a random
      policy: env-steps/s and physics steps/s, observation and reward included — the class
      itself, then through `gym.make` and its wrappers;
-  3. `BatchSim` vehicle-steps/s at n = 64 and 256 on both cores (the pad-hover world,
-     10 substeps a call, the vehicles' own controllers and the same with rotor commands).
+  3. `BatchSim` vehicle-steps/s at n = 64 and 256 on both cores, independent and packed, on the
+     pad-hover world and on the Rust benchmark `fleet/quad_N`'s quadrotor (10 substeps a call,
+     the vehicles' own controllers and the same with rotor commands).
 """
 
 from __future__ import annotations
@@ -82,18 +83,38 @@ def main() -> None:
         f"  the same through gym.make (Gymnasium's checker and order-enforcing wrappers): "
         f"{r:,.0f} env-steps/s"
     )
-    w = dronecoil.World.load(dronecoil.shipped_world("pad_hover"))
-    for n in (64, 256):
-        b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
-        calls = max(40 * k * 64 // n, 5)
-        r_own = rate(lambda: [b.step(None) for _ in range(calls)], calls * n * 10)
-        omega = np.full((n, 4), b.hover_omega_rad_s() * 0.985)
-        b = dronecoil.BatchSim(w, n, substeps=10, threads=0)
-        r_cmd = rate(lambda: [b.step(omega) for _ in range(calls)], calls * n * 10)
-        print(
-            f"BatchSim n = {n}: {r_own:,.0f} vehicle-steps/s (own controllers), "
-            f"{r_cmd:,.0f} (rotor commands from NumPy)"
-        )
+    pad = dronecoil.World.load(dronecoil.shipped_world("pad_hover"))
+    # The Rust benchmark fleet/quad_N's quadrotor: hovering at 1 m, 0.1 A noise, estimator on.
+    fleet = dronecoil.World.from_dict(
+        {
+            "duration_s": 1000.0,
+            "ground": {"half_extent_m": 60.0},
+            "vehicle": [
+                {
+                    "name": "quad",
+                    "model": "models/quadrotor.urdf",
+                    "start": {"position_m": [0.0, 0.0, 1.0]},
+                    "sensor": {"noise_std_a": 0.1},
+                    "estimator": {"enabled": True, "ceiling_m": 0.45},
+                }
+            ],
+        },
+        base_dir=os.path.dirname(os.path.dirname(dronecoil.shipped_world("pad_hover"))),
+    )
+    for label, w in (("pad-hover", pad), ("fleet benchmark's quadrotor", fleet)):
+        for packed in (False, True):
+            for n in (64, 256):
+                b = dronecoil.BatchSim(w, n, substeps=10, threads=0, packed=packed)
+                calls = max(40 * k * 64 // n, 5)
+                r_own = rate(lambda: [b.step(None) for _ in range(calls)], calls * n * 10)
+                omega = np.full((n, 4), b.hover_omega_rad_s() * 0.985)
+                b = dronecoil.BatchSim(w, n, substeps=10, threads=0, packed=packed)
+                r_cmd = rate(lambda: [b.step(omega) for _ in range(calls)], calls * n * 10)
+                form = "packed" if packed else "independent"
+                print(
+                    f"BatchSim {label}, n = {n}, {form}: {r_own:,.0f} vehicle-steps/s (own "
+                    f"controllers), {r_cmd:,.0f} (rotor commands from NumPy)"
+                )
 
 
 if __name__ == "__main__":

@@ -115,7 +115,11 @@ class BatchSim:
         substeps: int = 1,
         threads: int = 0,
         on_error: str = "raise",
-    ) -> None: ...
+        packed: bool = False,
+    ) -> None:
+        """``packed=True`` puts every copy side by side in one rapier world (a fleet: rapier's
+        cost per step shared, for Monte Carlo from a common start; reset all together);
+        otherwise each copy is its own world (reset one by one)."""
     def step(self, actions: Optional[npt.NDArray[np.float64]] = None) -> npt.NDArray[np.float64]:
         """Steps every copy ``substeps`` physics steps on rotor speed references
         ``actions`` ``(n, rotors)`` rad/s (``None``: their own controllers); returns
@@ -132,6 +136,12 @@ class BatchSim:
     def time_s(self) -> npt.NDArray[np.float64]: ...
     def contact_counts(self) -> npt.NDArray[np.uint64]: ...
     def hover_omega_rad_s(self) -> float: ...
+    def offsets_m(self) -> npt.NDArray[np.float64]:
+        """Where each copy's origin lies, ``(n, 3)`` (zeros unless packed)."""
+    @property
+    def packed(self) -> bool: ...
+    @property
+    def spacing_m(self) -> Optional[float]: ...
     @property
     def columns(self) -> List[str]: ...
     @property

@@ -3,6 +3,7 @@
 //! per copy per step (the RotorPy-style batched interface for Monte Carlo and learning).
 
 use crate::convert;
+use crate::packed::Packed;
 use crate::simulation::hover_omega_rad_s;
 use crate::world::PyWorld;
 use dronecoil::io::columns::Layout;
@@ -27,18 +28,82 @@ pub const DERIVED: [&str; 7] = [
 
 /// Where an observation comes from.
 #[derive(Clone, Copy)]
-enum Source {
+pub(crate) enum Source {
     Column(usize),
     Derived(usize),
 }
 
-/// One copy: its simulation and the velocity at the start of the last `step()`.
-struct Member {
-    seed: u64,
-    sim: Simulation,
+/// What one vehicle's observation needs between calls: its velocity at the start of the last
+/// `step()` (for the specific force) and a row of its columns.
+#[derive(Default)]
+pub(crate) struct Probe {
     v_prev_m_s: [f64; 3],
     f_body_m_s2: [f64; 3],
     scratch: Vec<f64>,
+}
+
+impl Probe {
+    /// The probe of vehicle `index` of `sim` at rest in its current state.
+    pub(crate) fn new(sim: &Simulation, index: usize, g: f64) -> Self {
+        let v = &sim.vehicles()[index];
+        let (_, q) = sim.body_pose(v.reference_body());
+        Self {
+            v_prev_m_s: velocity(v),
+            f_body_m_s2: rotate_inverse(q, [0.0, 0.0, g]),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// After `dt_s` of stepping: the specific force over it.
+    pub(crate) fn advanced(&mut self, sim: &Simulation, index: usize, dt_s: f64, g: f64) {
+        let v = &sim.vehicles()[index];
+        let vel = velocity(v);
+        if dt_s > 0.0 {
+            let a = [
+                (vel[0] - self.v_prev_m_s[0]) / dt_s,
+                (vel[1] - self.v_prev_m_s[1]) / dt_s,
+                (vel[2] - self.v_prev_m_s[2]) / dt_s + g,
+            ];
+            let (_, q) = sim.body_pose(v.reference_body());
+            self.f_body_m_s2 = rotate_inverse(q, a);
+        }
+        self.v_prev_m_s = vel;
+    }
+
+    /// Writes vehicle `index`'s observation into `out`.
+    pub(crate) fn observe(
+        &mut self,
+        sim: &Simulation,
+        index: usize,
+        layout: &Layout,
+        sources: &[Source],
+        out: &mut [f64],
+    ) {
+        let v = &sim.vehicles()[index];
+        self.scratch.clear();
+        let scratch = &mut self.scratch;
+        layout.visit(v, |x| scratch.push(x));
+        let (_, q) = sim.body_pose(v.reference_body());
+        for (o, s) in out.iter_mut().zip(sources) {
+            *o = match *s {
+                Source::Column(i) => self.scratch[i],
+                Source::Derived(i) if i < 3 => self.f_body_m_s2[i],
+                Source::Derived(i) => q[i - 3],
+            };
+        }
+    }
+}
+
+fn velocity(v: &dronecoil::Vehicle) -> [f64; 3] {
+    v.as_multirotor()
+        .map_or([0.0; 3], |m| m.sample().velocity_m_s)
+}
+
+/// One copy: its simulation and its vehicle's probe.
+struct Member {
+    seed: u64,
+    sim: Simulation,
+    probe: Probe,
     /// What stopped it (with `on_error="flag"`): it is not stepped again until reset.
     error: Option<String>,
 }
@@ -48,6 +113,8 @@ struct Member {
 pub struct BatchSim {
     world: World,
     copies: Vec<Member>,
+    /// The packed form (`packed=True`): every copy in one world; `copies` is then empty.
+    packed: Option<Packed>,
     vehicle: usize,
     name: String,
     rotors: usize,
@@ -58,9 +125,10 @@ pub struct BatchSim {
     pool: rayon::ThreadPool,
     gravity_m_s2: f64,
     flag_errors: bool,
+    threads: usize,
 }
 
-fn rotate_inverse(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
+pub(crate) fn rotate_inverse(q: [f64; 4], v: [f64; 3]) -> [f64; 3] {
     // body_from_world · v for the unit quaternion q = world_from_body = [x, y, z, w].
     let (x, y, z, w) = (-q[0], -q[1], -q[2], q[3]);
     let t = [
@@ -79,17 +147,11 @@ impl Member {
     fn new(world: &World, seed: u64, vehicle: usize, g: f64) -> dronecoil::Result<Self> {
         let w = world.with_seed(seed);
         let sim = Simulation::new(&w)?;
-        let v = &sim.vehicles()[vehicle];
-        let vel = v
-            .as_multirotor()
-            .map_or([0.0; 3], |m| m.sample().velocity_m_s);
-        let (_, q) = sim.body_pose(v.reference_body());
+        let probe = Probe::new(&sim, vehicle, g);
         Ok(Self {
             seed,
             sim,
-            v_prev_m_s: vel,
-            f_body_m_s2: rotate_inverse(q, [0.0, 0.0, g]),
-            scratch: Vec::new(),
+            probe,
             error: None,
         })
     }
@@ -97,7 +159,6 @@ impl Member {
     fn step(
         &mut self,
         vehicle: usize,
-        name: &str,
         omega: Option<&[f64]>,
         n: u32,
         g: f64,
@@ -107,50 +168,30 @@ impl Member {
         }
         let t0 = self.sim.time_s();
         if let Some(w) = omega {
-            self.sim.command_rotor_speeds(name, w)?;
+            self.sim.command_rotor_speeds_at(vehicle, w)?;
         }
         for _ in 0..n {
             self.sim.step()?;
         }
-        let v = &self.sim.vehicles()[vehicle];
-        let vel = v
-            .as_multirotor()
-            .map_or([0.0; 3], |m| m.sample().velocity_m_s);
         let dt = self.sim.time_s() - t0;
-        if dt > 0.0 {
-            let a = [
-                (vel[0] - self.v_prev_m_s[0]) / dt,
-                (vel[1] - self.v_prev_m_s[1]) / dt,
-                (vel[2] - self.v_prev_m_s[2]) / dt + g,
-            ];
-            let (_, q) = self.sim.body_pose(v.reference_body());
-            self.f_body_m_s2 = rotate_inverse(q, a);
-        }
-        self.v_prev_m_s = vel;
+        self.probe.advanced(&self.sim, vehicle, dt, g);
         Ok(())
     }
 
     fn observe(&mut self, vehicle: usize, layout: &Layout, sources: &[Source], out: &mut [f64]) {
-        let v = &self.sim.vehicles()[vehicle];
-        self.scratch.clear();
-        let scratch = &mut self.scratch;
-        layout.visit(v, |x| scratch.push(x));
-        let (_, q) = self.sim.body_pose(v.reference_body());
-        for (o, s) in out.iter_mut().zip(sources) {
-            *o = match *s {
-                Source::Column(i) => self.scratch[i],
-                Source::Derived(i) if i < 3 => self.f_body_m_s2[i],
-                Source::Derived(i) => q[i - 3],
-            };
-        }
+        self.probe.observe(&self.sim, vehicle, layout, sources, out);
     }
 }
 
 impl BatchSim {
     fn observation<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         let m = self.sources.len();
-        let mut out = Array2::<f64>::zeros((self.copies.len(), m));
+        let mut out = Array2::<f64>::zeros((self.len(), m));
         let (vehicle, layout, sources) = (self.vehicle, &self.layout, &self.sources);
+        if let (Some(p), Some(buf)) = (self.packed.as_mut(), out.as_slice_mut()) {
+            p.observe(vehicle, layout, sources, buf);
+            return out.into_pyarray(py);
+        }
         if let Some(buf) = out.as_slice_mut() {
             let copies = &mut self.copies;
             if copies.len() == 1 {
@@ -167,7 +208,19 @@ impl BatchSim {
         out.into_pyarray(py)
     }
 
+    /// Copies.
+    fn len(&self) -> usize {
+        self.packed.as_ref().map_or(self.copies.len(), Packed::n)
+    }
+
     fn copy_error(&self, i: usize, e: dronecoil::Error) -> PyErr {
+        if self.packed.is_some() {
+            let py_err = convert::error(e);
+            return Python::attach(|py| {
+                let msg = format!("packed batch: {}", py_err.value(py));
+                PyErr::from_type(py_err.get_type(py), msg)
+            });
+        }
         let seed = self.copies.get(i).map_or(0, |c| c.seed);
         let py_err = convert::error(e);
         Python::attach(|py| {
@@ -187,7 +240,7 @@ impl BatchSim {
     /// `SimulationError` naming the copy and its seed (`on_error="raise"`), or is flagged —
     /// `failed()`, `errors()` — and left standing until it is reset (`on_error="flag"`).
     #[new]
-    #[pyo3(signature = (world, n, seeds=None, vehicle=None, columns=None, substeps=1, threads=0, on_error="raise"))]
+    #[pyo3(signature = (world, n, seeds=None, vehicle=None, columns=None, substeps=1, threads=0, on_error="raise", packed=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         world: &PyWorld,
@@ -198,6 +251,7 @@ impl BatchSim {
         substeps: u32,
         threads: usize,
         on_error: &str,
+        packed: bool,
     ) -> PyResult<Self> {
         let flag_errors = match on_error {
             "raise" => false,
@@ -247,17 +301,27 @@ impl BatchSim {
             .build()
             .map_err(|e| convert::plain(e.to_string()))?;
         let g = world.spec.gravity_m_s2;
-        let built: Vec<dronecoil::Result<Member>> = pool.install(|| {
-            seeds
-                .par_iter()
-                .map(|&s| Member::new(&world, s, index, g))
-                .collect()
-        });
-        let copies = built
-            .into_iter()
-            .collect::<dronecoil::Result<Vec<_>>>()
-            .map_err(convert::error)?;
-        let v = &copies[0].sim.vehicles()[index];
+        let (copies, packed) = if packed {
+            let p = Packed::new(&world, seeds, index, threads, g).map_err(convert::error)?;
+            (Vec::new(), Some(p))
+        } else {
+            let built: Vec<dronecoil::Result<Member>> = pool.install(|| {
+                seeds
+                    .par_iter()
+                    .map(|&s| Member::new(&world, s, index, g))
+                    .collect()
+            });
+            let copies = built
+                .into_iter()
+                .collect::<dronecoil::Result<Vec<_>>>()
+                .map_err(convert::error)?;
+            (copies, None)
+        };
+        let first = match &packed {
+            Some(p) => &p.sim,
+            None => &copies[0].sim,
+        };
+        let v = &first.vehicles()[index];
         let layout = Layout::of(v);
         let names: Vec<String> = match columns {
             Some(c) => c,
@@ -280,10 +344,11 @@ impl BatchSim {
             })
             .collect::<PyResult<Vec<_>>>()?;
         Ok(Self {
-            name: v.name().to_string(),
+            name: world.vehicles[index].name.clone(),
             rotors: v.rotors().len(),
             world,
             copies,
+            packed,
             vehicle: index,
             substeps,
             layout,
@@ -292,6 +357,7 @@ impl BatchSim {
             pool,
             gravity_m_s2: g,
             flag_errors,
+            threads,
         })
     }
 
@@ -304,7 +370,7 @@ impl BatchSim {
         py: Python<'py>,
         actions: Option<PyReadonlyArray2<'py, f64>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.copies.len();
+        let n = self.len();
         let view = match &actions {
             Some(a) => {
                 let shape = a.shape();
@@ -321,18 +387,23 @@ impl BatchSim {
         // Row-major, whatever the array's strides.
         let flat: Option<Vec<f64>> = view.map(|v| v.iter().copied().collect());
         let r_n = self.rotors;
-        let (vehicle, name, substeps, g) = (
-            self.vehicle,
-            self.name.as_str(),
-            self.substeps,
-            self.gravity_m_s2,
-        );
+        let (vehicle, substeps, g) = (self.vehicle, self.substeps, self.gravity_m_s2);
+        if let Some(p) = self.packed.as_mut() {
+            let actions = flat.as_deref().map(|f| (f, r_n));
+            let r = py.detach(|| p.step(vehicle, actions, substeps, g));
+            match r {
+                Err(e) if self.flag_errors => p.error = Some(e.to_string()),
+                Err(e) => return Err(self.copy_error(0, e)),
+                Ok(()) => {}
+            }
+            return Ok(self.observation(py));
+        }
         let copies = &mut self.copies;
         let pool = &self.pool;
         let flag = self.flag_errors;
         let one = |(i, c): (usize, &mut Member)| {
             let w = flat.as_ref().map(|f| &f[i * r_n..(i + 1) * r_n]);
-            match c.step(vehicle, name, w, substeps, g) {
+            match c.step(vehicle, w, substeps, g) {
                 Err(e) if flag => {
                     c.error = Some(e.to_string());
                     Ok(())
@@ -368,7 +439,7 @@ impl BatchSim {
         seeds: Option<Vec<u64>>,
         warmup_steps: u32,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let n = self.copies.len();
+        let n = self.len();
         let indices = indices.unwrap_or_else(|| (0..n).collect());
         if let Some(i) = indices.iter().find(|i| **i >= n) {
             return Err(convert::CommandError::new_err(format!(
@@ -384,8 +455,34 @@ impl BatchSim {
                 )));
             }
             Some(s) => s,
-            None => indices.iter().map(|&i| self.copies[i].seed).collect(),
+            None => indices.iter().map(|&i| self.seeds()[i]).collect(),
         };
+        if let Some(p) = &self.packed {
+            let mut all: Vec<usize> = indices.clone();
+            all.sort_unstable();
+            all.dedup();
+            if all.len() != n {
+                return Err(convert::CommandError::new_err(
+                    "a packed batch shares one clock: reset all its copies together",
+                ));
+            }
+            let mut new_seeds = p.seeds.clone();
+            for (&i, &s) in indices.iter().zip(&seeds) {
+                new_seeds[i] = s;
+            }
+            let (world, vehicle, g, threads) =
+                (&self.world, self.vehicle, self.gravity_m_s2, self.threads);
+            let mut fresh = py
+                .detach(|| Packed::new(world, new_seeds, vehicle, threads, g))
+                .map_err(convert::error)?;
+            if warmup_steps > 0 {
+                fresh
+                    .step(vehicle, None, warmup_steps, g)
+                    .map_err(convert::error)?;
+            }
+            self.packed = Some(fresh);
+            return Ok(self.observation(py));
+        }
         let (world, vehicle, g) = (&self.world, self.vehicle, self.gravity_m_s2);
         let built: Vec<dronecoil::Result<Member>> = py.detach(|| {
             self.pool.install(|| {
@@ -394,7 +491,7 @@ impl BatchSim {
                     .map(|&s| {
                         let mut m = Member::new(world, s, vehicle, g)?;
                         if warmup_steps > 0 {
-                            m.step(vehicle, "", None, warmup_steps, g)?;
+                            m.step(vehicle, None, warmup_steps, g)?;
                         }
                         Ok(m)
                     })
@@ -409,13 +506,19 @@ impl BatchSim {
 
     /// Whether each copy has stopped on an error (`on_error="flag"`).
     fn failed<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
-        let f: Vec<bool> = self.copies.iter().map(|c| c.error.is_some()).collect();
+        let f: Vec<bool> = match &self.packed {
+            Some(p) => vec![p.error.is_some(); p.n()],
+            None => self.copies.iter().map(|c| c.error.is_some()).collect(),
+        };
         PyArray1::from_vec(py, f)
     }
 
     /// What stopped each copy (`None`: running).
     fn errors(&self) -> Vec<Option<String>> {
-        self.copies.iter().map(|c| c.error.clone()).collect()
+        match &self.packed {
+            Some(p) => vec![p.error.clone(); p.n()],
+            None => self.copies.iter().map(|c| c.error.clone()).collect(),
+        }
     }
 
     /// The observation's names, in order.
@@ -427,7 +530,7 @@ impl BatchSim {
     /// Copies.
     #[getter]
     fn n(&self) -> usize {
-        self.copies.len()
+        self.len()
     }
 
     /// The commanded vehicle's rotor count.
@@ -451,38 +554,76 @@ impl BatchSim {
     /// Each copy's seed.
     #[getter]
     fn seeds(&self) -> Vec<u64> {
-        self.copies.iter().map(|c| c.seed).collect()
+        match &self.packed {
+            Some(p) => p.seeds.clone(),
+            None => self.copies.iter().map(|c| c.seed).collect(),
+        }
     }
 
     /// Each copy's simulated time, s.
     fn time_s<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let t: Vec<f64> = self.copies.iter().map(|c| c.sim.time_s()).collect();
+        let t: Vec<f64> = match &self.packed {
+            Some(p) => vec![p.sim.time_s(); p.n()],
+            None => self.copies.iter().map(|c| c.sim.time_s()).collect(),
+        };
         PyArray1::from_vec(py, t)
     }
 
     /// Contact episodes so far in each copy (a vehicle touching the ground, a pad's housing,
     /// a static box or another vehicle).
     fn contact_counts<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<u64>> {
-        let c: Vec<u64> = self
-            .copies
-            .iter()
-            .map(|c| c.sim.contact_count() as u64)
-            .collect();
+        let c: Vec<u64> = match &self.packed {
+            Some(p) => p.contact_counts(),
+            None => self
+                .copies
+                .iter()
+                .map(|c| c.sim.contact_count() as u64)
+                .collect(),
+        };
         PyArray1::from_vec(py, c)
     }
 
     /// The commanded vehicle's hover rotor speed out of ground effect, rad/s.
     fn hover_omega_rad_s(&self) -> f64 {
-        hover_omega_rad_s(&self.world, &self.copies[0].sim, self.vehicle)
+        match &self.packed {
+            Some(p) => hover_omega_rad_s(&self.world, &p.sim, self.vehicle),
+            None => hover_omega_rad_s(&self.world, &self.copies[0].sim, self.vehicle),
+        }
+    }
+
+    /// Where each copy's origin lies, m `(n, 3)`: its positions are in the packed world (zeros
+    /// for independent copies).
+    fn offsets_m<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let n = self.len();
+        let rows: Vec<[f64; 3]> = match &self.packed {
+            Some(p) => p.offsets_m.clone(),
+            None => vec![[0.0; 3]; n],
+        };
+        let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+        let a = Array2::from_shape_vec((n, 3), flat).unwrap_or_else(|_| Array2::zeros((n, 3)));
+        a.into_pyarray(py)
+    }
+
+    /// Whether the copies are packed into one world (`packed=True`).
+    #[getter]
+    fn packed(&self) -> bool {
+        self.packed.is_some()
+    }
+
+    /// The distance between neighbouring copies of a packed batch, m (`None`: independent).
+    #[getter]
+    fn spacing_m(&self) -> Option<f64> {
+        self.packed.as_ref().map(Packed::spacing)
     }
 
     fn __repr__(&self) -> String {
         format!(
-            "BatchSim(n={}, vehicle={:?}, substeps={}, columns={})",
-            self.copies.len(),
+            "BatchSim(n={}, vehicle={:?}, substeps={}, columns={}, packed={})",
+            self.len(),
             self.name,
             self.substeps,
-            self.names.len()
+            self.names.len(),
+            self.packed.is_some()
         )
     }
 }

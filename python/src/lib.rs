@@ -13,6 +13,7 @@ use pyo3::prelude::*;
 pub mod assets;
 pub mod batch;
 pub mod convert;
+pub mod packed;
 pub mod simulation;
 pub mod world;
 

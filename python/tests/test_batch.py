@@ -67,3 +67,35 @@ def test_bad_shapes_and_names_raise(world):
         dronecoil.BatchSim(world, 2, columns=["z_m", "altitude"])
     with pytest.raises(dronecoil.CommandError, match="seeds"):
         dronecoil.BatchSim(world, 2, seeds=[1])
+
+
+def test_packed_copies_share_one_world_and_match_independent_ones(world):
+    packed = dronecoil.BatchSim(world, 4, seeds=[7, 7, 7, 9], substeps=10, packed=True)
+    alone = dronecoil.BatchSim(world, 1, seeds=[7], substeps=10)
+    assert packed.packed and not alone.packed and packed.spacing_m > 2.0
+    omega = packed.hover_omega_rad_s()
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        a = omega * (1 + 0.05 * rng.uniform(-1, 1, (1, 4)))
+        obs = packed.step(np.repeat(a, 4, axis=0))
+        ref = alone.step(a)
+    cols = packed.columns
+    local = [j for j, c in enumerate(cols) if c not in ("x_m", "y_m", "x_ref_m", "y_ref_m")]
+    # The same seed: the same copy, wherever it stands in the packed world.
+    assert np.array_equal(obs[0, local], obs[1, local])
+    meas = cols.index("rotor1_current_meas_a")
+    assert obs[3, meas] != obs[0, meas]
+    # Against the copy alone in its world: the same up to rapier's f32 positions 6.5 m out.
+    assert np.allclose(obs[0, local], ref[0, local], rtol=1e-3, atol=1e-5)
+    offsets = packed.offsets_m()
+    x = cols.index("x_m")
+    assert np.allclose(obs[:, x] - offsets[:, 0], ref[0, x], atol=1e-5)
+    with pytest.raises(dronecoil.CommandError, match="one clock"):
+        packed.reset([0])
+    assert np.all(packed.reset(warmup_steps=0)[:, cols.index("t_s")] == 0.0)
+
+
+def test_a_bench_cannot_be_packed():
+    bench = dronecoil.World.load(ROOT / "worlds" / "bench_hover_pitch.toml")
+    with pytest.raises(dronecoil.WorldError, match="only multirotors"):
+        dronecoil.BatchSim(bench, 2, packed=True)

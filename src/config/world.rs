@@ -225,6 +225,19 @@ pub struct VehicleEntry {
     pub offset_m: [f64; 3],
     /// The loaded model.
     pub model: Arc<Model>,
+    /// The seed and owner name its random streams are keyed by, when not the world's seed and
+    /// its own name (a copy in a [`World::packed`] batch is keyed like the original).
+    pub streams: Option<(u64, String)>,
+}
+
+impl VehicleEntry {
+    /// The seed and owner name of its random streams in `world`.
+    pub fn stream_key<'a>(&'a self, world: &World) -> (u64, &'a str) {
+        match &self.streams {
+            Some((seed, owner)) => (*seed, owner.as_str()),
+            None => (world.spec.seed, self.name.as_str()),
+        }
+    }
 }
 
 /// A parsed, validated world: the file (or a spec built in code), its vehicles expanded and
@@ -303,6 +316,79 @@ impl World {
         let mut world = self.clone();
         world.spec.seed = seed;
         world
+    }
+
+    /// `seeds.len()` copies of this world side by side in one world, `spacing_m` apart on a
+    /// square grid centred on the origin (copy i's vehicles named `{name}#{i}`, its static boxes and pads
+    /// `{name}#{i}`), each copy's random streams keyed by its seed and the original names — so
+    /// that one rapier world steps them all, as a fleet. Multirotors only (a bench stands on
+    /// its base); `spacing_m` must keep the copies out of each other's reach (their pads'
+    /// coupling cut-off, their rays, their flight).
+    pub fn packed(&self, seeds: &[u64], spacing_m: f64) -> Result<Self> {
+        if let Some(v) = self
+            .vehicles
+            .iter()
+            .find(|v| !matches!(v.model.kind, VehicleKind::Multirotor { .. }))
+        {
+            return Err(self.invalid(
+                "vehicle",
+                format!("`{}` is a bench: only multirotors can be packed", v.name),
+            ));
+        }
+        if !(spacing_m.is_finite() && spacing_m > 0.0) {
+            return Err(self.invalid("spacing_m", format!("must be > 0, got {spacing_m}")));
+        }
+        let cols = (seeds.len() as f64).sqrt().ceil().max(1.0) as usize;
+        // A grid centred on the world's origin, where the ground is.
+        let mid = 0.5 * (cols - 1) as f64;
+        let offset = |i: usize| {
+            [
+                ((i % cols) as f64 - mid) * spacing_m,
+                ((i / cols) as f64 - mid) * spacing_m,
+                0.0,
+            ]
+        };
+        let add = |p: [f64; 3], d: [f64; 3]| [p[0] + d[0], p[1] + d[1], p[2] + d[2]];
+        let mut world = self.clone();
+        let spec = &mut world.spec;
+        spec.ground.half_extent_m += mid * spacing_m;
+        spec.static_boxes = (0..seeds.len())
+            .flat_map(|i| {
+                self.spec.static_boxes.iter().map(move |b| StaticBoxSpec {
+                    name: format!("{}#{i}", b.name),
+                    center_m: add(b.center_m, offset(i)),
+                    ..b.clone()
+                })
+            })
+            .collect();
+        if let (Some(c), Some(orig)) = (spec.coil.as_mut(), self.spec.coil.as_ref()) {
+            c.transmitter = (0..seeds.len())
+                .flat_map(|i| {
+                    orig.transmitter.iter().map(move |t| {
+                        let mut t = t.clone();
+                        t.name = format!("{}#{i}", t.name);
+                        t.center_m = add(t.center_m, offset(i));
+                        t
+                    })
+                })
+                .collect();
+        }
+        world.vehicles = seeds
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &seed)| {
+                self.vehicles.iter().map(move |v| {
+                    let mut e = v.clone();
+                    let (_, owner) = v.stream_key(self);
+                    e.streams = Some((seed, owner.to_string()));
+                    e.name = format!("{}#{i}", v.name);
+                    offset_multirotor(&mut e.spec, offset(i));
+                    e.offset_m = add(e.offset_m, offset(i));
+                    e
+                })
+            })
+            .collect();
+        Ok(world)
     }
 
     fn build(path: PathBuf, source: String, spec: WorldSpec) -> Result<Self> {
@@ -478,6 +564,7 @@ impl World {
                     spec,
                     offset_m,
                     model: model.clone(),
+                    streams: None,
                 });
             }
         }

@@ -295,11 +295,24 @@ impl Simulation {
     /// still run, and so does the estimator.
     pub fn command_rotor_speeds(&mut self, name: &str, omega_ref_rad_s: &[f64]) -> Result<()> {
         let i = self.index_of(name)?;
+        self.command_rotor_speeds_at(i, omega_ref_rad_s)
+    }
+
+    /// [`Self::command_rotor_speeds`] for the vehicle at `index` in [`Self::vehicles`] (a batch
+    /// of thousands of vehicles commands them without a name lookup each).
+    pub fn command_rotor_speeds_at(&mut self, index: usize, omega_ref_rad_s: &[f64]) -> Result<()> {
+        if index >= self.vehicles.len() {
+            return Err(self.command_error(
+                &format!("#{index}"),
+                format!("no vehicle at index {index} of {}", self.vehicles.len()),
+            ));
+        }
+        let i = index;
         let (rotors, samples) = self.vehicles[i].rotor_samples_mut();
         if omega_ref_rad_s.len() != samples.len() {
             let n = samples.len();
             return Err(self.command_error(
-                name,
+                self.vehicles[i].name(),
                 format!("has {n} rotors, got {} speeds", omega_ref_rad_s.len()),
             ));
         }
@@ -315,7 +328,7 @@ impl Simulation {
         *self.vehicles[i].mode_mut() = Mode::External;
         match bad {
             Some(k) => Err(self.command_error(
-                name,
+                self.vehicles[i].name(),
                 format!("rotor {} speed is not finite (set to 0)", k + 1),
             )),
             None => Ok(()),

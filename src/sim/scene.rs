@@ -6,6 +6,8 @@
 //! another drone feels no ground effect from it. They are cast against the static colliders
 //! directly (an AABB test, then the exact shape), not through rapier's broad phase, whose tree
 //! also holds every vehicle collider; with a handful of static shapes that is the cheaper path.
+//! With many (a row of pads, a packed batch of worlds) the shapes are binned on a grid of their
+//! footprints in x–y, and a ray tests only the shapes of the cells its path crosses.
 
 use super::groups;
 use crate::config::world::WorldSpec;
@@ -43,6 +45,84 @@ pub(crate) struct StaticShape {
 pub(crate) struct Scene {
     pub(crate) boxes: Vec<StaticBox>,
     pub(crate) shapes: Vec<StaticShape>,
+    bins: Option<Bins>,
+}
+
+/// Shapes from which the scene bins them.
+const BIN_FROM_SHAPES: usize = 16;
+/// Most cells a shape's footprint may cover and still be binned (the ground is not).
+const BIN_MAX_CELLS: usize = 64;
+/// Most cells a ray's path may cross before it tests every shape instead.
+const RAY_MAX_CELLS: usize = 16;
+
+/// The static shapes binned by their x–y footprints.
+#[derive(Debug, Clone)]
+struct Bins {
+    min: [Real; 2],
+    inv_cell: Real,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<u32>>,
+    /// Shapes too large to bin: tested by every ray.
+    always: Vec<u32>,
+}
+
+impl Bins {
+    fn build(shapes: &[StaticShape]) -> Option<Self> {
+        if shapes.len() < BIN_FROM_SHAPES {
+            return None;
+        }
+        // Cells the size of the typical (median) footprint, at least 0.5 m.
+        let mut sizes: Vec<Real> = shapes
+            .iter()
+            .map(|s| (s.aabb.maxs.x - s.aabb.mins.x).max(s.aabb.maxs.y - s.aabb.mins.y))
+            .collect();
+        sizes.sort_by(|a, b| a.total_cmp(b));
+        let cell = sizes[sizes.len() / 2].max(0.5);
+        let small = |s: &StaticShape| {
+            let w = (s.aabb.maxs.x - s.aabb.mins.x) / cell + 1.0;
+            let h = (s.aabb.maxs.y - s.aabb.mins.y) / cell + 1.0;
+            (w * h) as usize <= BIN_MAX_CELLS
+        };
+        let (mut min, mut max) = ([Real::MAX; 2], [Real::MIN; 2]);
+        for s in shapes.iter().filter(|s| small(s)) {
+            min = [min[0].min(s.aabb.mins.x), min[1].min(s.aabb.mins.y)];
+            max = [max[0].max(s.aabb.maxs.x), max[1].max(s.aabb.maxs.y)];
+        }
+        let inv_cell = 1.0 / cell;
+        let nx = (((max[0] - min[0]) * inv_cell).floor() as usize + 1).max(1);
+        let ny = (((max[1] - min[1]) * inv_cell).floor() as usize + 1).max(1);
+        let mut bins = Self {
+            min,
+            inv_cell,
+            nx,
+            ny,
+            cells: vec![Vec::new(); nx * ny],
+            always: Vec::new(),
+        };
+        for (i, s) in shapes.iter().enumerate() {
+            if !small(s) {
+                bins.always.push(i as u32);
+                continue;
+            }
+            let (x0, x1) = bins.span(s.aabb.mins.x, s.aabb.maxs.x, 0);
+            let (y0, y1) = bins.span(s.aabb.mins.y, s.aabb.maxs.y, 1);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    bins.cells[y * nx + x].push(i as u32);
+                }
+            }
+        }
+        Some(bins)
+    }
+
+    /// The cells (clamped to the grid) from `a` to `b` along axis `k`.
+    fn span(&self, a: Real, b: Real, k: usize) -> (usize, usize) {
+        let n = if k == 0 { self.nx } else { self.ny };
+        let cell =
+            |v: Real| (((v - self.min[k]) * self.inv_cell).floor().max(0.0) as usize).min(n - 1);
+        (cell(a.min(b)), cell(a.max(b)))
+    }
 }
 
 /// `user_data` of a static collider: this bit plus its index in [`Scene::shapes`].
@@ -111,6 +191,7 @@ impl Scene {
                 pose,
             );
         }
+        scene.bins = Bins::build(&scene.shapes);
         scene
     }
 
@@ -142,6 +223,7 @@ impl Scene {
                 .user_data(STATIC_TAG | index),
         );
         let aabb = shape.compute_aabb(&pose);
+        self.bins = None;
         let aabb_exact = shape.as_cuboid().is_some() && pose.rotation == Rotation::IDENTITY;
         self.shapes.push(StaticShape {
             name,
@@ -158,14 +240,14 @@ impl Scene {
         let ray = Ray::new(origin, dir);
         let mut best = max_m as Real;
         let mut hit = false;
-        for s in &self.shapes {
+        let mut test = |s: &StaticShape| {
             let Some(toi_box) = s.aabb.cast_local_ray(&ray, best, true) else {
-                continue;
+                return;
             };
             if s.aabb_exact {
                 best = toi_box;
                 hit = true;
-                continue;
+                return;
             }
             if let Some(toi) = s.shape.cast_ray(&s.pose, &ray, best, true)
                 && toi <= best
@@ -173,6 +255,28 @@ impl Scene {
                 best = toi;
                 hit = true;
             }
+        };
+        let end = origin + dir * max_m as Real;
+        let cells = self.bins.as_ref().and_then(|b| {
+            let (x0, x1) = b.span(origin.x, end.x, 0);
+            let (y0, y1) = b.span(origin.y, end.y, 1);
+            ((x1 - x0 + 1) * (y1 - y0 + 1) <= RAY_MAX_CELLS).then_some((b, x0, x1, y0, y1))
+        });
+        match cells {
+            // A shape in several cells is tested once a cell: the nearest hit wins either way.
+            Some((b, x0, x1, y0, y1)) => {
+                for &i in &b.always {
+                    test(&self.shapes[i as usize]);
+                }
+                for y in y0..=y1 {
+                    for cell in &b.cells[y * b.nx + x0..=y * b.nx + x1] {
+                        for &i in cell {
+                            test(&self.shapes[i as usize]);
+                        }
+                    }
+                }
+            }
+            None => self.shapes.iter().for_each(test),
         }
         hit.then_some(best as f64)
     }
@@ -192,5 +296,59 @@ impl Scene {
         self.shapes
             .get((user_data & !STATIC_TAG) as usize)
             .map(|s| s.name.as_str())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::world::{StaticBoxSpec, WorldSpec};
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn binned_rays_hit_what_a_scan_of_every_shape_hits() {
+        // 7 × 7 slabs of three sizes, some yawed, on a ground: binned (49 + 1 shapes).
+        let mut spec = WorldSpec::new(1.0);
+        spec.ground.half_extent_m = 30.0;
+        for i in 0..49 {
+            let (x, y) = ((i % 7) as f64 * 3.0 - 9.0, (i / 7) as f64 * 3.0 - 9.0);
+            spec.static_boxes.push(StaticBoxSpec {
+                name: format!("slab{i}"),
+                center_m: [x, y, 0.05 * (1 + i % 3) as f64],
+                size_m: [0.4 + 0.3 * (i % 3) as f64, 0.7, 0.1 * (1 + i % 3) as f64],
+                yaw_rad: if i % 4 == 0 { 0.4 } else { 0.0 },
+            });
+        }
+        let mut colliders = ColliderSet::new();
+        let scene = Scene::build(&spec, None, &mut colliders);
+        assert!(scene.bins.is_some());
+        let scan = Scene {
+            bins: None,
+            ..scene.clone()
+        };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut hits = 0;
+        for _ in 0..20_000 {
+            let origin = Vector::new(
+                rng.random_range(-12.0..12.0),
+                rng.random_range(-12.0..12.0),
+                rng.random_range(0.05..2.0),
+            );
+            // Mostly down, tilted up to ~35°, a few nearly horizontal.
+            let dir = Vector::new(
+                rng.random_range(-0.7..0.7),
+                rng.random_range(-0.7..0.7),
+                -rng.random_range(0.05..1.0),
+            )
+            .normalize();
+            let max = rng.random_range(0.5..3.0);
+            let (a, b) = (
+                scene.cast_ray_m(origin, dir, max),
+                scan.cast_ray_m(origin, dir, max),
+            );
+            assert_eq!(a, b, "ray from {origin:?} along {dir:?}");
+            hits += usize::from(a.is_some());
+        }
+        assert!(hits > 5_000, "{hits} hits");
     }
 }

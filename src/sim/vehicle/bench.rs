@@ -126,7 +126,8 @@ impl Bench {
             &[(lift_joint.as_str(), z0), (pitch_joint.as_str(), pitch0)],
         );
         let beam = inserted.body_of(model, beam_link)?;
-        let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
+        let (stream_seed, stream_owner) = entry.stream_key(world);
+        let rotors = Rotors::build(model, spec, stream_owner, stream_seed, &|l| {
             inserted.body_of(model, l)
         })?;
         let arm_m = arm_of(&physics.bodies, beam, &rotors);

@@ -164,7 +164,8 @@ impl Multirotor {
             ),
             true,
         );
-        let rotors = Rotors::build(model, spec, &entry.name, world.spec.seed, &|l| {
+        let (stream_seed, stream_owner) = entry.stream_key(world);
+        let rotors = Rotors::build(model, spec, stream_owner, stream_seed, &|l| {
             inserted.body_of(model, l)
         })?;
         let layout = Layout::new(
