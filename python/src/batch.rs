@@ -1,6 +1,7 @@
-//! `BatchSim`: n independent, seeded copies of one world stepped together in Rust on rayon —
-//! rotor commands in as an `(n, rotors)` array, observations out as `(n, m)` — with no Python
-//! per copy per step (the RotorPy-style batched interface for Monte Carlo and learning).
+//! `BatchSim`: n seeded copies of one world stepped together in Rust — rotor commands in as an
+//! `(n, rotors)` array, observations out as `(n, m)` — with no Python per copy per step (the
+//! RotorPy-style batched interface for Monte Carlo and learning). Each copy is its own world,
+//! stepped on rayon and reset on its own; or, packed (`crate::packed`), all of them one world.
 
 use crate::convert;
 use crate::packed::Packed;
