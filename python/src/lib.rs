@@ -5,7 +5,7 @@
 //! - [`simulation::PySimulation`] — one world stepped from Python, its state as NumPy values
 //!   keyed like the CSV columns, setpoints and external rotor commands, `run()`;
 //! - [`batch::BatchSim`] — n seeded copies stepped together on rayon, `(n, …)` arrays in and out;
-//! - [`sizing`], [`coupling_json`] and [`assets::assets_dir`]: the `sizing` and `coupling` commands,
+//! - `sizing_json`, `coupling_json` and [`assets::assets_dir`]: the `sizing` and `coupling` commands,
 //!   and the shipped models for a package installed away from the repository.
 
 use pyo3::prelude::*;
