@@ -404,6 +404,7 @@ impl Pads {
         });
         Ok(Receiver {
             points: ReceiverPoints::of(&coil),
+            field_reach_m: self.spec.cutoff_distance_m + coil.outer_radius_m(),
             fields: (0..n).map(|_| std::sync::OnceLock::new()).collect(),
             coil,
             body_from_receiver,
@@ -443,6 +444,8 @@ pub struct Receiver {
     /// reduce (`None` inside: the pad's coil is not made of circles).
     fields: Vec<std::sync::OnceLock<Option<Arc<FieldTable>>>>,
     points: ReceiverPoints,
+    /// How far the field tables reach: the cut-off plus the receiver's radius, m.
+    field_reach_m: f64,
     drives: Vec<Drive>,
     k_on: f64,
     cutoff_m: f64,
@@ -467,7 +470,7 @@ impl Receiver {
         {
             return (m, gap, false);
         }
-        let reach_m = self.cutoff_m + self.coil.outer_radius_m();
+        let reach_m = self.field_reach_m;
         let field = self.fields.get(i).and_then(|f| {
             f.get_or_init(|| crate::wpt::field::shared(&pad.coil, reach_m))
                 .as_ref()
