@@ -9,6 +9,10 @@
 //! `[1, max_factor]`; He's finite model needs no clamp. Beyond the cut-off height, or when the
 //! rotor's ray hits nothing, the factor is exactly 1.
 
+pub mod downwash;
+pub mod drag;
+pub mod wind;
+
 use serde::{Deserialize, Serialize};
 
 /// A ground-effect model, chosen per rotor.
@@ -83,6 +87,29 @@ impl GroundEffect {
             }
             GroundEffect::None => 1.0,
         }
+    }
+
+    /// The height below which the factor exceeds 1 by more than `tolerance` for a rotor of
+    /// radius `radius_m`, searched within `[0, max_m]` (the factor falls with height): `max_m`
+    /// when it is still above the tolerance there, 0 when it never is.
+    pub fn reach_m(&self, radius_m: f64, tolerance: f64, max_m: f64) -> f64 {
+        let above = |h: f64| self.factor(Some(h), radius_m) - 1.0 > tolerance;
+        if above(max_m) {
+            return max_m;
+        }
+        if !above(0.0) {
+            return 0.0;
+        }
+        let (mut lo, mut hi) = (0.0, max_m);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if above(mid) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        hi
     }
 
     /// Checks the coefficients; returns the offending field and why.
@@ -187,6 +214,16 @@ mod tests {
         };
         let p = 1.0 / (1.0 + 0.01 * 4.0f64);
         assert!((hay.factor(Some(r), r) - (1.0 / p).powf(2.0 / 3.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn reach_is_where_the_factor_comes_within_the_tolerance_of_one() {
+        let ge = GroundEffect::He { ca: 1.672, cb: 3.0 };
+        let r = 0.1524;
+        // Ca·exp(−Cb·h/R) = 1e-4 ⇒ h = R·ln(Ca·1e4)/Cb = 3.24 R.
+        let expect = r * (1.672e4f64).ln() / 3.0;
+        assert!((ge.reach_m(r, 1e-4, 3.0) - expect).abs() < 1e-9);
+        assert_eq!(GroundEffect::None.reach_m(r, 1e-4, 3.0), 0.0);
     }
 
     #[test]

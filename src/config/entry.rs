@@ -34,6 +34,15 @@ pub struct VehicleSpec {
     /// Rotor current sensors.
     #[serde(default)]
     pub sensor: CurrentSensor,
+    /// Navigation sensors: IMU, barometer, rangefinder, GNSS (multirotor).
+    #[serde(default)]
+    pub sensors: crate::drive::NavSensorsSpec,
+    /// The navigation filter (multirotor).
+    #[serde(default)]
+    pub ekf: crate::estimate::ekf::EkfSpec,
+    /// Injected faults (`[[vehicle.fault]]`, multirotor).
+    #[serde(default, rename = "fault")]
+    pub faults: Vec<crate::sim::vehicle::faults::FaultSpec>,
     /// The current-based estimator.
     #[serde(default)]
     pub estimator: EstimatorSpec,
@@ -119,6 +128,13 @@ pub struct Aero {
     /// Per-rotor ground-effect model, keyed by rotor link name; default: the model file's.
     #[serde(default)]
     pub ground_effect: BTreeMap<String, GroundEffect>,
+    /// Rays over each rotor's disc: its centre and a ring of `disc_rays − 1` (1: the centre
+    /// only). The ground-effect factor is their mean ([`crate::sim::vehicle::rotors`]).
+    #[serde(default = "d_disc_rays")]
+    pub disc_rays: u32,
+}
+fn d_disc_rays() -> u32 {
+    7
 }
 fn d_cutoff() -> f64 {
     3.0
@@ -128,6 +144,7 @@ impl Default for Aero {
         Self {
             cutoff_height_m: d_cutoff(),
             ground_effect: BTreeMap::new(),
+            disc_rays: d_disc_rays(),
         }
     }
 }
@@ -141,6 +158,8 @@ pub enum Feedback {
     Truth,
     /// The current-based estimate (needs `estimator.enabled`).
     Estimate,
+    /// The navigation filter (multirotor; needs `[vehicle.sensors.imu]`).
+    Ekf,
 }
 
 /// Controller settings.

@@ -91,6 +91,8 @@ struct Sidecar {
     vehicle: VehicleKind,
     #[serde(rename = "rotor")]
     rotors: Vec<RotorSpec>,
+    #[serde(default)]
+    drag: crate::aero::drag::Drag,
 }
 
 /// A loaded and validated vehicle model.
@@ -110,6 +112,8 @@ pub struct Model {
     pub kind: VehicleKind,
     /// Rotors, numbered from 1 in sidecar order.
     pub rotors: Vec<RotorSpec>,
+    /// Body and rotor drag (`[drag]`; zero when absent).
+    pub drag: crate::aero::drag::Drag,
 }
 
 impl Model {
@@ -135,6 +139,7 @@ impl Model {
             frames,
             kind: sidecar.vehicle,
             rotors: sidecar.rotors,
+            drag: sidecar.drag,
         };
         model.validate(urdf_src, side_src)?;
         Ok(model)
@@ -208,6 +213,9 @@ impl Model {
             field,
             message,
         };
+        self.drag
+            .validate()
+            .map_err(|(f, m)| side_err(f.to_string(), m))?;
         let link_names: Vec<String> = self.robot.links.iter().map(|l| l.name.clone()).collect();
         let joint_names: Vec<String> = self.robot.joints.iter().map(|j| j.name.clone()).collect();
         let unknown = |kind: &'static str, name: &str, known: &[String]| Error::UnknownName {

@@ -117,6 +117,92 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
             "\"estimate\" needs estimator.enabled = true".into(),
         ));
     }
+    if c.feedback == Feedback::Ekf && v.sensors.imu.is_none() {
+        return Err(err(
+            "control.feedback",
+            "\"ekf\" needs an IMU: give the vehicle a [vehicle.sensors.imu]".into(),
+        ));
+    }
+    if !(1..=64).contains(&v.aero.disc_rays) {
+        return Err(err(
+            "aero.disc_rays",
+            format!("must be 1 (the centre) to 64, got {}", v.aero.disc_rays),
+        ));
+    }
+    v.sensors.validate().map_err(|(k, m)| err(&k, m))?;
+    for (name, rate) in [
+        ("sensors.imu.rate_hz", v.sensors.imu.map(|s| s.rate_hz)),
+        ("sensors.baro.rate_hz", v.sensors.baro.map(|s| s.rate_hz)),
+        ("sensors.range.rate_hz", v.sensors.range.map(|s| s.rate_hz)),
+        ("sensors.gnss.rate_hz", v.sensors.gnss.map(|s| s.rate_hz)),
+    ] {
+        if let Some(r) = rate
+            && r * w.spec.dt_s > 1.0 + 1e-9
+        {
+            return Err(err(
+                name,
+                format!("{r} Hz is faster than the physics step ({} s)", w.spec.dt_s),
+            ));
+        }
+    }
+    let e = &v.ekf;
+    if (e.enabled || c.feedback == Feedback::Ekf) && v.sensors.imu.is_none() {
+        return Err(err(
+            "ekf",
+            "the navigation filter needs an IMU: give the vehicle a [vehicle.sensors.imu]".into(),
+        ));
+    }
+    pos("ekf.current_height_std_m", e.current_height_std_m)?;
+    pos("ekf.gate_nis", e.gate_nis)?;
+    pos("ekf.covariance_period_s", e.covariance_period_s)?;
+    for (k, x) in e.initial_std.iter().enumerate() {
+        pos(&format!("ekf.initial_std[{k}]"), *x)?;
+    }
+    for (flag, on, fitted, what) in [
+        (
+            "ekf.baro",
+            e.baro,
+            v.sensors.baro.is_some(),
+            "[vehicle.sensors.baro]",
+        ),
+        (
+            "ekf.gnss",
+            e.gnss,
+            v.sensors.gnss.is_some(),
+            "[vehicle.sensors.gnss]",
+        ),
+        (
+            "ekf.range",
+            e.range,
+            v.sensors.range.is_some(),
+            "[vehicle.sensors.range]",
+        ),
+        (
+            "ekf.currents",
+            e.currents,
+            v.estimator.enabled,
+            "estimator.enabled = true",
+        ),
+    ] {
+        if (e.enabled || c.feedback == Feedback::Ekf) && on && !fitted {
+            return Err(err(
+                flag,
+                format!("fusing it needs {what} (or set {flag} = false)"),
+            ));
+        }
+    }
+    for (k, f) in v.faults.iter().enumerate() {
+        if !(f.t_s.is_finite() && f.t_s >= 0.0) {
+            return Err(err(
+                &format!("fault[{k}].t_s"),
+                "must be finite and ≥ 0".into(),
+            ));
+        }
+        pos(&format!("fault[{k}].bound_m"), f.bound_m)?;
+        f.kind
+            .validate()
+            .map_err(|(field, m)| err(&format!("fault[{k}].{field}"), m))?;
+    }
     nonneg("sensor.noise_std_a", v.sensor.noise_std_a)?;
     nonneg("sensor.ripple_a", v.sensor.ripple_a)?;
     for (key, segs) in [
@@ -273,6 +359,18 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
 /// Checks an entry against its model's kind and rotor names.
 pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> Result<()> {
     let err = |f: &str, msg: &str| w.invalid_vehicle(i, f, msg.to_string());
+    for f in &v.faults {
+        if let Some(name) = f.kind.rotor()
+            && !m.rotors.iter().any(|r| r.link == name)
+        {
+            return Err(crate::error::Error::UnknownName {
+                path: w.path.clone(),
+                kind: "rotor (in a fault)",
+                name: name.to_string(),
+                known: m.rotors.iter().map(|r| r.link.clone()).collect(),
+            });
+        }
+    }
     for name in v.aero.ground_effect.keys() {
         if !m.rotors.iter().any(|r| &r.link == name) {
             return Err(crate::error::Error::UnknownName {
@@ -308,6 +406,18 @@ pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> 
             }
             if v.count.is_some_and(|c| c > 1) {
                 return Err(err("count", "a bench is fixed to the world: one per entry"));
+            }
+            if v.sensors.any() || v.ekf.enabled || !v.faults.is_empty() {
+                return Err(err(
+                    "sensors",
+                    "navigation sensors, the navigation filter and faults are a multirotor's",
+                ));
+            }
+            if v.control.feedback == Feedback::Ekf {
+                return Err(err(
+                    "control.feedback",
+                    "a bench closes its loops on \"truth\" or \"estimate\"",
+                ));
             }
         }
         VehicleKind::Multirotor { .. } => {

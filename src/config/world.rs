@@ -30,6 +30,15 @@ pub struct WorldSpec {
     /// Gravitational acceleration, m/s².
     #[serde(default = "d_g")]
     pub gravity_m_s2: f64,
+    /// Density of the air, kg/m³ (default: the ISA at sea level).
+    #[serde(default = "d_rho")]
+    pub air_density_kg_m3: f64,
+    /// The wind: mean, turbulence and gusts (`[wind]`; none: still air).
+    #[serde(default)]
+    pub wind: Option<crate::aero::wind::WindSpec>,
+    /// Whether a vehicle feels the wakes of the vehicles above it ([`crate::aero::downwash`]).
+    #[serde(default = "d_true")]
+    pub downwash: bool,
     /// The ground plane.
     #[serde(default)]
     pub ground: Ground,
@@ -56,6 +65,9 @@ fn d_dt() -> f64 {
 fn d_g() -> f64 {
     9.81
 }
+fn d_rho() -> f64 {
+    crate::aero::drag::SEA_LEVEL_DENSITY_KG_M3
+}
 
 impl WorldSpec {
     /// A world of `duration_s` with every default (1 ms step, seed 0, g = 9.81 m/s², a 6 m × 6 m
@@ -66,6 +78,9 @@ impl WorldSpec {
             duration_s,
             seed: 0,
             gravity_m_s2: d_g(),
+            air_density_kg_m3: d_rho(),
+            wind: None,
+            downwash: true,
             ground: Ground::default(),
             static_boxes: Vec::new(),
             coil: None,
@@ -100,6 +115,9 @@ impl VehicleSpec {
             start: Start::default(),
             aero: Default::default(),
             sensor: Default::default(),
+            sensors: Default::default(),
+            ekf: Default::default(),
+            faults: Vec::new(),
             estimator: Default::default(),
             control: Default::default(),
             reference: Default::default(),
@@ -462,6 +480,10 @@ impl World {
             return Err(self.invalid("duration_s", "more than 1e10 steps"));
         }
         pos("gravity_m_s2", s.gravity_m_s2)?;
+        pos("air_density_kg_m3", s.air_density_kg_m3)?;
+        if let Some(w) = &s.wind {
+            w.validate().map_err(|(f, m)| self.invalid(&f, m))?;
+        }
         pos("ground.half_extent_m", s.ground.half_extent_m)?;
         if !s.ground.height_m.is_finite() {
             return Err(self.invalid("ground.height_m", "must be finite"));

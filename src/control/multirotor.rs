@@ -188,15 +188,18 @@ impl MultirotorController {
             j[1] * (wa * wa * (theta_ref - theta) - 2.0 * wa * s.rates_rad_s[1]),
             j[2] * (wy * wy * e_yaw - 2.0 * wy * s.rates_rad_s[2]),
         ];
-        // The nominal model's thrust for the reference: m·|g + a_ref| shared evenly (no torque
-        // in steady flight).
+        // The nominal model's thrust for the reference: m·|g + a_ref| along the body's axis at its
+        // tilt (a vehicle leaning into a wind carries its weight on a tilted thrust), shared evenly
+        // (the torques of steady flight are not known to the nominal model: in wind the rotors'
+        // shares differ, and the current-based heights with them).
         let need = self.mass_kg
             * Vector3::new(
                 r.acceleration_m_s2[0],
                 r.acceleration_m_s2[1],
                 self.g + r.acceleration_m_s2[2],
             )
-            .norm();
+            .norm()
+            / tilt;
         MultirotorCommand {
             wrench,
             attitude_ref_rad: [phi_ref, theta_ref],

@@ -3,5 +3,6 @@
 //! and the offline identification of eq. (14)'s constants.
 
 pub mod current;
+pub mod ekf;
 pub mod identify;
 pub mod plane_fit;

@@ -53,14 +53,34 @@ impl PlaneFit {
         self.weights.is_empty()
     }
 
-    /// `(z, roll, pitch)` from the rotor heights (in rotor order).
-    pub fn fit(&self, heights: &[f64]) -> (f64, f64, f64) {
+    /// The covariance of the fit's `[z, b, c]` (height, `−sin θ`, `cos θ·sin φ`) per unit
+    /// variance of independent rotor heights: `(AᵀA)⁻¹ = Σ_i w_i w_iᵀ`.
+    pub fn unit_covariance(&self) -> [[f64; 3]; 3] {
+        let mut c = [[0.0; 3]; 3];
+        for w in &self.weights {
+            for (i, row) in c.iter_mut().enumerate() {
+                for (j, x) in row.iter_mut().enumerate() {
+                    *x += w[i] * w[j];
+                }
+            }
+        }
+        c
+    }
+
+    /// The raw fit `[z, b, c]` of the heights: `h_i = z + b·x_i + c·y_i`.
+    pub fn coefficients(&self, heights: &[f64]) -> [f64; 3] {
         let mut p = [0.0; 3];
         for (w, h) in self.weights.iter().zip(heights) {
             for k in 0..3 {
                 p[k] += w[k] * h;
             }
         }
+        p
+    }
+
+    /// `(z, roll, pitch)` from the rotor heights (in rotor order).
+    pub fn fit(&self, heights: &[f64]) -> (f64, f64, f64) {
+        let p = self.coefficients(heights);
         let theta = (-p[1]).clamp(-1.0, 1.0).asin();
         let phi = (p[2] / theta.cos()).clamp(-1.0, 1.0).asin();
         (p[0], phi, theta)

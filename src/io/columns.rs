@@ -1,8 +1,9 @@
-//! The column tables of `timeseries.csv`, one per vehicle type plus the per-rotor and link
-//! blocks, and a vehicle's [`Layout`] over them. A header and its rows — in the CSV, in
+//! The column tables of `timeseries.csv`, one per vehicle type plus the navigation, per-rotor
+//! and link blocks, and a vehicle's [`Layout`] over them. A header and its rows — in the CSV, in
 //! `metrics.json`'s final state, in the Python package's `state()` — all come from these
 //! tables, so they cannot drift apart.
 
+use crate::sim::vehicle::nav::NavSample;
 use crate::sim::{BenchSample, MultirotorSample, RotorSample, SampleRef, Vehicle};
 use crate::wpt::charger::ChainSample;
 use crate::wpt::link::LinkSample;
@@ -89,6 +90,51 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
     col!("discharged_ah", Precise, |s| s.discharged_ah),
     col!("soc", Float, |s| s.soc),
     col!("battery_v", Float, |s| s.battery_v),
+    col!("wind_x_m_s", Float, |s| s.wind_m_s[0]),
+    col!("wind_y_m_s", Float, |s| s.wind_m_s[1]),
+    col!("wind_z_m_s", Float, |s| s.wind_m_s[2]),
+    col!("downwash_m_s", Float, |s| s.downwash_m_s),
+    col!("airspeed_m_s", Float, |s| s.airspeed_m_s),
+];
+
+/// A multirotor's navigation sensors (measured, beside the truth of [`MULTIROTOR`]) and filter,
+/// when it carries them.
+pub const NAV: &[Column<NavSample>] = &[
+    col!("imu_p_rad_s", Float, |n| n.gyro_rad_s[0]),
+    col!("imu_q_rad_s", Float, |n| n.gyro_rad_s[1]),
+    col!("imu_r_rad_s", Float, |n| n.gyro_rad_s[2]),
+    col!("imu_fx_m_s2", Float, |n| n.accel_m_s2[0]),
+    col!("imu_fy_m_s2", Float, |n| n.accel_m_s2[1]),
+    col!("imu_fz_m_s2", Float, |n| n.accel_m_s2[2]),
+    col!("fx_m_s2", Float, |n| n.specific_force_m_s2[0]),
+    col!("fy_m_s2", Float, |n| n.specific_force_m_s2[1]),
+    col!("fz_m_s2", Float, |n| n.specific_force_m_s2[2]),
+    col!("baro_z_m", Float, |n| n.baro_m),
+    col!("range_m", Float, |n| n.range_m),
+    col!("range_valid", Int, |n| flag(n.range_valid)),
+    col!("gnss_x_m", Float, |n| n.gnss_m[0]),
+    col!("gnss_y_m", Float, |n| n.gnss_m[1]),
+    col!("gnss_z_m", Float, |n| n.gnss_m[2]),
+    col!("gnss_outage", Int, |n| flag(n.gnss_outage)),
+    col!("ekf_x_m", Float, |n| n.ekf_position_m[0]),
+    col!("ekf_y_m", Float, |n| n.ekf_position_m[1]),
+    col!("ekf_z_m", Float, |n| n.ekf_position_m[2]),
+    col!("ekf_vx_m_s", Float, |n| n.ekf_velocity_m_s[0]),
+    col!("ekf_vy_m_s", Float, |n| n.ekf_velocity_m_s[1]),
+    col!("ekf_vz_m_s", Float, |n| n.ekf_velocity_m_s[2]),
+    col!("ekf_roll_rad", Float, |n| n.ekf_rpy_rad[0]),
+    col!("ekf_pitch_rad", Float, |n| n.ekf_rpy_rad[1]),
+    col!("ekf_yaw_rad", Float, |n| n.ekf_rpy_rad[2]),
+    col!("ekf_bgx_rad_s", Float, |n| n.ekf_gyro_bias_rad_s[0]),
+    col!("ekf_bgy_rad_s", Float, |n| n.ekf_gyro_bias_rad_s[1]),
+    col!("ekf_bgz_rad_s", Float, |n| n.ekf_gyro_bias_rad_s[2]),
+    col!("ekf_bax_m_s2", Float, |n| n.ekf_accel_bias_m_s2[0]),
+    col!("ekf_bay_m_s2", Float, |n| n.ekf_accel_bias_m_s2[1]),
+    col!("ekf_baz_m_s2", Float, |n| n.ekf_accel_bias_m_s2[2]),
+    col!("ekf_z_std_m", Float, |n| n.ekf_position_std_m[2]),
+    col!("ekf_nees", Float, |n| n.ekf_nees),
+    col!("ekf_untrusted", Int, |n| f64::from(n.ekf_untrusted)),
+    col!("ekf_currents_fused", Int, |n| flag(n.ekf_currents_fused)),
 ];
 
 /// Each rotor's columns, as `rotor{i}_{name}`.
@@ -142,6 +188,7 @@ pub const CHAIN: &[Column<ChainSample>] = &[
 pub struct Layout {
     names: Vec<String>,
     formats: Vec<Format>,
+    nav: bool,
     link: bool,
     chain: bool,
     chain_keep: Vec<bool>,
@@ -164,6 +211,10 @@ impl Layout {
                 .iter()
                 .for_each(|c| push(c.name.into(), c.format)),
         }
+        let nav = matches!(vehicle.sample(), SampleRef::Multirotor(s) if s.nav.is_some());
+        if nav {
+            NAV.iter().for_each(|c| push(c.name.into(), c.format));
+        }
         for i in 1..=vehicle.rotors().len() {
             ROTOR
                 .iter()
@@ -185,6 +236,7 @@ impl Layout {
         Self {
             names,
             formats,
+            nav,
             link,
             chain,
             chain_keep,
@@ -209,7 +261,12 @@ impl Layout {
         }
         match vehicle.sample() {
             SampleRef::Bench(s) => block(BENCH, s, &mut f),
-            SampleRef::Multirotor(s) => block(MULTIROTOR, s, &mut f),
+            SampleRef::Multirotor(s) => {
+                block(MULTIROTOR, s, &mut f);
+                if self.nav {
+                    block(NAV, &s.nav.unwrap_or_default(), &mut f);
+                }
+            }
         }
         for r in vehicle.rotors() {
             block(ROTOR, r, &mut f);

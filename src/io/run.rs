@@ -253,11 +253,18 @@ fn run_built(
     let recorded = recorder.map(|r| r.finish());
     #[cfg(not(feature = "rerun"))]
     let recorded: Option<Result<Vec<String>>> = None;
+    let contacts = sim.contacts();
     let vehicles: Vec<(String, VehicleMetrics)> = sim
         .vehicles()
         .iter()
         .zip(&accs)
-        .map(|(v, a)| (v.name().to_string(), a.finish()))
+        .map(|(v, a)| {
+            let mut m = a.finish();
+            if let (VehicleMetrics::Multirotor(m), Vehicle::Multirotor(q)) = (&mut m, v) {
+                m.attach(q, &contacts);
+            }
+            (v.name().to_string(), m)
+        })
         .collect();
     let mut metrics = world_metrics(sim, &vehicles, error.as_ref(), wall, sim.steps() - first);
     metrics.build_time_s = build_time_s;

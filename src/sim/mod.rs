@@ -72,6 +72,11 @@ pub struct Simulation {
     contacts: contacts::Contacts,
     parallel: Parallel,
     world_path: PathBuf,
+    /// Every vehicle's wake and their order in x, refreshed at the wakes' rate when the world
+    /// has downwash and more than one vehicle.
+    wakes: Vec<crate::aero::downwash::Wake>,
+    wake_order: Vec<u32>,
+    wake_every: u64,
 }
 
 /// How the per-vehicle stages share the cores.
@@ -123,7 +128,14 @@ impl Simulation {
             contacts: contacts::Contacts::default(),
             parallel: Parallel::Off,
             world_path: world.path.clone(),
+            wakes: Vec::new(),
+            wake_order: Vec::new(),
+            wake_every: ((vehicle::WAKE_EVERY_S / world.spec.dt_s).round() as u64).max(1),
         };
+        if world.spec.downwash && sim.vehicles.len() > 1 {
+            sim.wakes = vec![Default::default(); sim.vehicles.len()];
+            sim.wake_order = (0..sim.vehicles.len() as u32).collect();
+        }
         sim.start();
         Ok(sim)
     }
@@ -185,7 +197,27 @@ impl Simulation {
         r
     }
 
+    /// Refreshes the wakes from the vehicles' last samples; returns the largest reach.
+    fn refresh_wakes(&mut self) -> f64 {
+        let mut reach: f64 = 0.0;
+        for (w, v) in self.wakes.iter_mut().zip(&self.vehicles) {
+            *w = match v {
+                Vehicle::Multirotor(m) => m.wake(),
+                Vehicle::Bench(_) => Default::default(),
+            };
+            reach = reach.max(crate::aero::downwash::Wake::max_reach_m(w.radius_m));
+        }
+        let wakes = &self.wakes;
+        // Nearly sorted from the last refresh: the sort is close to linear.
+        self.wake_order.sort_by(|a, b| {
+            wakes[*a as usize].position_m[0].total_cmp(&wakes[*b as usize].position_m[0])
+        });
+        reach
+    }
+
     fn step_inner(&mut self, stages: &mut Stages) -> Result<()> {
+        let due = !self.wakes.is_empty() && self.step_index.is_multiple_of(self.wake_every);
+        let reach = if due { self.refresh_wakes() } else { 0.0 };
         {
             let ctx = StepCtx::new(
                 &self.physics.bodies,
@@ -208,7 +240,8 @@ impl Simulation {
             self.pads.as_ref(),
             self.dt_s,
             self.step_index,
-        );
+        )
+        .with_wakes(&self.wakes, &self.wake_order, due, reach);
         stages.each(&mut self.vehicles, |v| v.post_physics(&ctx))
     }
 

@@ -12,7 +12,7 @@
 use super::groups;
 use crate::config::world::WorldSpec;
 use crate::wpt::link::Pads;
-use rapier3d::parry::bounding_volume::Aabb;
+use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::parry::query::{Ray, RayCast};
 use rapier3d::prelude::*;
 
@@ -279,6 +279,26 @@ impl Scene {
             None => self.shapes.iter().for_each(test),
         }
         hit.then_some(best as f64)
+    }
+
+    /// Whether any static shape's bounding box meets the box `mins`–`maxs` (a cheap test of
+    /// whether rays there can hit anything).
+    pub(crate) fn any_near(&self, mins: Vector, maxs: Vector) -> bool {
+        let q = Aabb::new(mins, maxs);
+        let meets = |s: &StaticShape| s.aabb.intersects(&q);
+        match &self.bins {
+            Some(b) => {
+                let (x0, x1) = b.span(mins.x, maxs.x, 0);
+                let (y0, y1) = b.span(mins.y, maxs.y, 1);
+                b.always.iter().any(|&i| meets(&self.shapes[i as usize]))
+                    || (y0..=y1).any(|y| {
+                        b.cells[y * b.nx + x0..=y * b.nx + x1]
+                            .iter()
+                            .any(|c| c.iter().any(|&i| meets(&self.shapes[i as usize])))
+                    })
+            }
+            None => self.shapes.iter().any(meets),
+        }
     }
 
     /// Height of the static surface under `(x, y)`: a ray from 100 m above straight down.

@@ -57,7 +57,54 @@ pub struct MultirotorMetrics {
     /// Whether the last lap gained more energy than it spent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy_positive_laps: Option<bool>,
+    /// The navigation filter against the truth over the steady windows, when it runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ekf: Option<EkfMetrics>,
+    /// How the vehicle fared after each injected fault.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub faults: Vec<crate::sim::vehicle::faults::FaultReport>,
 }
+
+/// The navigation filter's errors.
+#[derive(Debug, Clone, Copy, Default, Serialize, PartialEq)]
+pub struct EkfMetrics {
+    /// RMS of |position error|, m.
+    pub position_rmse_m: Option<f64>,
+    /// RMS of the height error, m.
+    pub z_rmse_m: Option<f64>,
+    /// RMS of the height error with every rotor in ground effect, m.
+    pub z_rmse_in_ge_m: Option<f64>,
+    /// RMS of the roll and pitch errors (both), rad.
+    pub tilt_rmse_rad: Option<f64>,
+    /// Fraction of samples whose 9-state NEES lies within its two-sided 95 % χ² bounds
+    /// (2.700–19.023).
+    pub nees_inside_95: Option<f64>,
+    /// Mean NEES (9 for a consistent filter).
+    pub nees_mean: Option<f64>,
+    /// Fraction of control steps in ground effect that fused the current-based measurement.
+    pub currents_fused_fraction: Option<f64>,
+    /// Updates accepted per source (baro, GNSS, range, currents) at the end.
+    pub accepted: [u64; 4],
+    /// Updates refused by the gate per source.
+    pub rejected: [u64; 4],
+}
+
+/// Running sums of the filter's errors.
+#[derive(Debug, Clone, Copy, Default)]
+struct EkfAcc {
+    pos: ErrStats,
+    z: ErrStats,
+    z_ge: ErrStats,
+    tilt: ErrStats,
+    nees_in: u64,
+    nees_n: u64,
+    nees_sum: f64,
+    ge: u64,
+    fused: u64,
+}
+
+/// Two-sided 95 % bounds of χ² with 9 degrees of freedom.
+pub const NEES_95_9: [f64; 2] = [2.700, 19.023];
 
 /// What the lap metrics need to know about the flight.
 #[derive(Debug, Clone)]
@@ -159,6 +206,7 @@ pub struct MultirotorAccumulator {
     ledger: Option<[f64; 2]>,
     nonfinite: bool,
     last_t: f64,
+    ekf: Option<EkfAcc>,
 }
 
 impl MultirotorAccumulator {
@@ -186,6 +234,7 @@ impl MultirotorAccumulator {
             ledger: None,
             nonfinite: false,
             last_t: f64::NAN,
+            ekf: None,
         }
     }
 
@@ -227,6 +276,31 @@ impl MultirotorAccumulator {
                 self.est_z.add(s.z_est_m - s.z_plane_m);
                 self.est_roll.add(s.roll_est_rad - s.rpy_rad[0]);
                 self.est_pitch.add(s.pitch_est_rad - s.rpy_rad[1]);
+            }
+            if let Some(n) = s.nav.as_ref().filter(|n| n.ekf_on) {
+                let e = self.ekf.get_or_insert_with(EkfAcc::default);
+                let d: [f64; 3] = std::array::from_fn(|i| n.ekf_position_m[i] - s.position_m[i]);
+                e.pos.add((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
+                e.z.add(d[2]);
+                for k in 0..2 {
+                    let t = n.ekf_rpy_rad[k] - s.rpy_rad[k];
+                    e.tilt.add(
+                        (t + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+                            - std::f64::consts::PI,
+                    );
+                }
+                e.nees_n += 1;
+                if n.ekf_nees.is_finite() {
+                    e.nees_sum += n.ekf_nees;
+                }
+                if (NEES_95_9[0]..=NEES_95_9[1]).contains(&n.ekf_nees) {
+                    e.nees_in += 1;
+                }
+                if s.in_ge {
+                    e.z_ge.add(d[2]);
+                    e.ge += 1;
+                    e.fused += u64::from(n.ekf_currents_fused);
+                }
             }
         }
         self.add_lap(s, dt, err);
@@ -359,6 +433,18 @@ impl MultirotorAccumulator {
             endurance_with_charging_min: with,
             endurance_without_charging_min: without,
             energy_positive_laps: positive,
+            ekf: self.ekf.map(|e| EkfMetrics {
+                position_rmse_m: e.pos.rms(),
+                z_rmse_m: e.z.rms(),
+                z_rmse_in_ge_m: e.z_ge.rms(),
+                tilt_rmse_rad: e.tilt.rms(),
+                nees_inside_95: (e.nees_n > 0).then(|| e.nees_in as f64 / e.nees_n as f64),
+                nees_mean: (e.nees_n > 0).then(|| e.nees_sum / e.nees_n as f64),
+                currents_fused_fraction: (e.ge > 0).then(|| e.fused as f64 / e.ge as f64),
+                accepted: [0; 4],
+                rejected: [0; 4],
+            }),
+            faults: Vec::new(),
         }
     }
 }
@@ -387,6 +473,25 @@ pub(crate) fn link_summary(l: &LinkMetrics) -> String {
 }
 
 impl MultirotorMetrics {
+    /// Adds what only the vehicle knows at the end: its filter's update counts and how it fared
+    /// after each fault (a crash: a contact event of it at or after the fault).
+    pub fn attach(
+        &mut self,
+        vehicle: &crate::sim::vehicle::Multirotor,
+        contacts: &[crate::sim::ContactEvent],
+    ) {
+        if let (Some(m), Some(e)) = (self.ekf.as_mut(), vehicle.ekf()) {
+            m.accepted = e.accepted;
+            m.rejected = e.rejected;
+        }
+        let name = vehicle.name();
+        self.faults = vehicle.fault_reports(|t| {
+            contacts
+                .iter()
+                .any(|c| (c.a == name || c.b == name) && c.end_t_s.is_none_or(|end| end >= t))
+        });
+    }
+
     /// The summary lines printed after a run.
     pub fn summary(&self) -> String {
         let f = |v: Option<f64>, scale: f64, unit: &str| {

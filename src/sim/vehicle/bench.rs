@@ -279,6 +279,7 @@ impl Bench {
             ctx.bodies,
             &mut self.sample.rotors,
             self.mode.prescribed(),
+            None,
             ctx.t_s,
             ctx.dt_s,
             &self.name,

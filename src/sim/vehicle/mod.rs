@@ -5,8 +5,10 @@
 //! modes, the receiver mount, the divergence check.
 
 pub mod bench;
+pub mod faults;
 pub(crate) mod insert;
 pub mod multirotor;
+pub mod nav;
 pub mod rotors;
 
 pub use bench::{Bench, BenchSample, BenchSetpoint};
@@ -37,7 +39,18 @@ pub(crate) struct StepCtx<'a> {
     pub(crate) step: u64,
     /// Steps between coupling evaluations.
     pub(crate) couple_every: u64,
+    /// Every vehicle's wake (a bench's has no thrust), in the world's order.
+    pub(crate) wakes: &'a [crate::aero::downwash::Wake],
+    /// Indices into `wakes` sorted by x (for a window search).
+    pub(crate) wake_order: &'a [u32],
+    /// Whether the wakes are evaluated this step (they are refreshed at [`WAKE_EVERY_S`]).
+    pub(crate) wakes_due: bool,
+    /// The largest side reach of any wake, m.
+    pub(crate) wake_reach_m: f64,
 }
+
+/// Period of the wakes' refresh and of each vehicle's downwash evaluation, s.
+pub(crate) const WAKE_EVERY_S: f64 = 0.01;
 
 impl<'a> StepCtx<'a> {
     /// The context of step `step` (the state at `step·dt_s`).
@@ -56,7 +69,26 @@ impl<'a> StepCtx<'a> {
             dt_s,
             step,
             couple_every: pads.map_or(1, |p| p.every_steps),
+            wakes: &[],
+            wake_order: &[],
+            wakes_due: false,
+            wake_reach_m: 0.0,
         }
+    }
+
+    /// The same context with the world's wakes.
+    pub(crate) fn with_wakes(
+        mut self,
+        wakes: &'a [crate::aero::downwash::Wake],
+        order: &'a [u32],
+        due: bool,
+        reach_m: f64,
+    ) -> Self {
+        self.wake_reach_m = reach_m;
+        self.wakes = wakes;
+        self.wake_order = order;
+        self.wakes_due = due;
+        self
     }
 }
 
@@ -297,9 +329,9 @@ impl Vehicle {
             VehicleKind::Bench { .. } => {
                 Vehicle::Bench(Bench::build(world, entry, physics, inserted, mount)?)
             }
-            VehicleKind::Multirotor { .. } => {
-                Vehicle::Multirotor(Multirotor::build(world, entry, physics, inserted, mount)?)
-            }
+            VehicleKind::Multirotor { .. } => Vehicle::Multirotor(Multirotor::build(
+                world, entry, index, physics, inserted, mount,
+            )?),
         })
     }
 

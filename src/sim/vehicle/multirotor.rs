@@ -3,11 +3,17 @@
 //! cascaded controller with its allocation, the current-based estimator with the plane fit
 //! through the rotor heights, optional feedback on that estimate in ground effect, and its
 //! energy: motors, ESCs and avionics drawing from a battery that its receiver charges (with a
-//! never-charged twin, for the endurance without charging).
+//! never-charged twin, for the endurance without charging); the air it flies in (wind, the
+//! wakes of vehicles above, drag), its navigation sensors and filter, and its injected faults.
 
+use super::faults::{Fault, FaultKind, FaultReport};
 use super::insert::{BodyInfo, Inserted};
-use super::rotors::{RotorSample, Rotors, hub_centroid, v3};
+use super::nav::{Nav, NavSample, rpy_of};
+use super::rotors::{Air, RotorSample, Rotors, hub_centroid, v3};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use crate::aero::downwash::Wake;
+use crate::aero::drag::Drag;
+use crate::aero::wind::WindSampler;
 use crate::config::entry::Feedback;
 use crate::config::model::VehicleKind;
 use crate::config::world::{VehicleEntry, World};
@@ -77,6 +83,14 @@ pub struct MultirotorSample {
     pub rotors: Vec<RotorSample>,
     /// The inductive link (held between coupling evaluations), with a receiver.
     pub link: Option<LinkSample>,
+    /// The wind at the vehicle (mean + turbulence + gusts), world frame, m/s.
+    pub wind_m_s: [f64; 3],
+    /// The downward velocity of the wakes of vehicles above, m/s.
+    pub downwash_m_s: f64,
+    /// Speed of the body relative to the air, m/s.
+    pub airspeed_m_s: f64,
+    /// Navigation sensors and filter, when fitted.
+    pub nav: Option<NavSample>,
 }
 
 /// A setpoint for a multirotor, replacing its trajectory: hover there.
@@ -107,11 +121,13 @@ const HEIGHT_FILTER_RAD_S: f64 = 1.0;
 /// The multirotor vehicle.
 pub struct Multirotor {
     name: String,
+    index: usize,
     pub(crate) bodies: Vec<BodyInfo>,
     body: RigidBodyHandle,
     pub(crate) rotors: Rotors,
     controller: MultirotorController,
     plane: PlaneFit,
+    plane_covariance: [[f64; 3]; 3],
     trajectory: Option<Trajectory>,
     setpoint: MultirotorSetpoint,
     hold: bool,
@@ -129,6 +145,14 @@ pub struct Multirotor {
     pub(crate) mount: Option<Mount>,
     pub(crate) mode: Mode,
     pub(crate) sample: MultirotorSample,
+    wind: Option<WindSampler>,
+    drag: Drag,
+    air_density_kg_m3: f64,
+    ground_z_m: f64,
+    downwash: bool,
+    wake_radius_m: f64,
+    nav: Option<Nav>,
+    faults: Vec<Fault>,
 }
 
 impl Multirotor {
@@ -136,6 +160,7 @@ impl Multirotor {
     pub(crate) fn build(
         world: &World,
         entry: &VehicleEntry,
+        index: usize,
         physics: &mut PhysicsWorld,
         inserted: Inserted,
         mount: Option<Mount>,
@@ -176,12 +201,52 @@ impl Multirotor {
         )?;
         let estimator = super::estimator(world, entry, &rotors, layout.arm_m)?;
         let n = rotors.len();
+        let ekf_on = spec.ekf.enabled || spec.control.feedback == Feedback::Ekf;
+        let nav = Nav::build(
+            spec,
+            stream_seed,
+            stream_owner,
+            world.spec.gravity_m_s2,
+            start,
+            yaw0,
+            ekf_on,
+        );
+        let disc_area: f64 = rotors
+            .rotors
+            .iter()
+            .map(|r| std::f64::consts::PI * r.propeller.radius_m.powi(2))
+            .sum();
+        let faults = spec
+            .faults
+            .iter()
+            .map(|f| {
+                let rotor = f
+                    .kind
+                    .rotor()
+                    .and_then(|name| rotors.rotors.iter().position(|r| r.name == name));
+                Fault::new(f.clone(), rotor)
+            })
+            .collect();
         Ok(Self {
             name: entry.name.clone(),
+            index,
+            wind: world
+                .spec
+                .wind
+                .as_ref()
+                .map(|w| WindSampler::new(w, stream_seed, stream_owner)),
+            drag: model.drag,
+            air_density_kg_m3: world.spec.air_density_kg_m3,
+            ground_z_m: world.spec.ground.height_m,
+            downwash: world.spec.downwash,
+            wake_radius_m: (disc_area / std::f64::consts::PI).sqrt(),
+            nav,
+            faults,
             bodies: inserted.bodies,
             body,
             rotors,
             controller: layout.controller,
+            plane_covariance: layout.plane.unit_covariance(),
             plane: layout.plane,
             trajectory: spec.trajectory.as_ref().map(Trajectory::new),
             setpoint: MultirotorSetpoint {
@@ -204,9 +269,34 @@ impl Multirotor {
             mode: Mode::BuiltIn,
             sample: MultirotorSample {
                 rotors: vec![RotorSample::default(); n],
+                nav: spec.sensors.any().then(NavSample::default),
                 ..Default::default()
             },
         })
+    }
+
+    /// The wake this vehicle leaves (for the vehicles below it).
+    pub(crate) fn wake(&self) -> Wake {
+        let c = hub_centroid(&self.sample.rotors);
+        Wake {
+            position_m: v3(c),
+            thrust_n: self.sample.rotors.iter().map(|r| r.thrust_n).sum(),
+            radius_m: self.wake_radius_m,
+        }
+    }
+
+    /// How it fared after each of its faults; `crashed_after` tells whether it touched anything
+    /// at or after a time.
+    pub fn fault_reports(&self, crashed_after: impl Fn(f64) -> bool) -> Vec<FaultReport> {
+        self.faults
+            .iter()
+            .map(|f| f.report(f.applied && crashed_after(f.spec.t_s)))
+            .collect()
+    }
+
+    /// The navigation filter's estimate, when it runs.
+    pub fn ekf(&self) -> Option<&crate::estimate::ekf::Ekf> {
+        self.nav.as_ref().and_then(|n| n.ekf.as_ref())
     }
 
     /// The vehicle's name.
@@ -311,10 +401,90 @@ impl Multirotor {
         s.height_m = height;
         s.in_ge = in_ge;
         s.z_plane_m = z_plane;
+        self.sense_air(ctx);
+        if let Some(nav) = self.nav.as_mut() {
+            nav.sense(ctx.t_s, ctx.dt_s, body, ctx.scene);
+            self.sample.nav = Some(nav.sample);
+        }
+    }
+
+    /// The air at the vehicle: the wind sampled at its height above the ground, and at the
+    /// wakes' rate the downwash of the vehicles above.
+    fn sense_air(&mut self, ctx: &StepCtx) {
+        let s = &mut self.sample;
+        if let Some(w) = self.wind.as_mut() {
+            let h = s.position_m[2] - self.ground_z_m;
+            s.wind_m_s = w.sample(ctx.t_s, ctx.dt_s, h, s.velocity_m_s).total_m_s;
+        }
+        if self.downwash && ctx.wakes_due {
+            let c = hub_centroid(&s.rotors);
+            s.downwash_m_s = crate::aero::downwash::downwash_at(
+                ctx.wakes,
+                ctx.wake_order,
+                self.index,
+                v3(c),
+                self.air_density_kg_m3,
+                ctx.wake_reach_m,
+            );
+        }
+        let rel = [
+            s.velocity_m_s[0] - s.wind_m_s[0],
+            s.velocity_m_s[1] - s.wind_m_s[1],
+            s.velocity_m_s[2] - s.wind_m_s[2] + s.downwash_m_s,
+        ];
+        s.airspeed_m_s = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+    }
+
+    /// Applies the faults whose time has come.
+    fn apply_faults(&mut self, t_s: f64) {
+        for f in &mut self.faults {
+            if f.applied || t_s + 1e-12 < f.spec.t_s {
+                continue;
+            }
+            f.applied = true;
+            let rotor = f.rotor.and_then(|i| self.rotors.rotors.get_mut(i));
+            match (&f.spec.kind, rotor) {
+                (FaultKind::MotorLoss { fraction, .. }, Some(r)) => {
+                    r.effectiveness *= 1.0 - fraction;
+                }
+                (FaultKind::RotorStop { .. }, Some(r)) => r.stopped = true,
+                (FaultKind::CurrentBias { bias_a, .. }, Some(r)) => r.current_bias_a += bias_a,
+                (FaultKind::CurrentDropout { .. }, Some(r)) => r.current_dropout = true,
+                (FaultKind::GyroBias { rate_rad_s }, _) => {
+                    if let Some(n) = self.nav.as_mut() {
+                        n.add_gyro_bias(*rate_rad_s);
+                    }
+                }
+                (FaultKind::GnssOutage { duration_s }, _) => {
+                    if let Some(n) = self.nav.as_mut()
+                        && let Some(g) = n.gnss.as_mut()
+                    {
+                        g.outage = true;
+                        n.gnss_outage_until_s = duration_s.map_or(f64::INFINITY, |d| t_s + d);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Folds the distance from the reference into every applied fault's record.
+    fn track_faults(&mut self) {
+        let s = &self.sample;
+        let d = ((s.position_m[0] - s.position_ref_m[0]).powi(2)
+            + (s.position_m[1] - s.position_ref_m[1]).powi(2)
+            + (s.position_m[2] - s.position_ref_m[2]).powi(2))
+        .sqrt();
+        for f in self.faults.iter_mut().filter(|f| f.applied) {
+            f.max_deviation_m = f.max_deviation_m.max(d);
+        }
     }
 
     /// Estimate and control at the control rate, then the motors over one step.
     pub(crate) fn pre_physics(&mut self, ctx: &StepCtx) -> Result<()> {
+        if !self.faults.is_empty() {
+            self.apply_faults(ctx.t_s);
+        }
         let prescribed = matches!(self.mode, Mode::Prescribed(_));
         if !prescribed && ctx.step.is_multiple_of(self.control_every) {
             let ctl_dt = ctx.dt_s * self.control_every as f64;
@@ -325,15 +495,22 @@ impl Multirotor {
                     rs.thrust_req_n = self.hover_share_n;
                 }
             }
-            self.estimate(ctl_dt);
+            self.estimate(ctl_dt, ctx.scene);
             if self.mode == Mode::BuiltIn {
                 self.control(ctx, ctl_dt);
             }
         }
+        let s = &self.sample;
+        let air = Air {
+            velocity_m_s: [s.wind_m_s[0], s.wind_m_s[1], s.wind_m_s[2] - s.downwash_m_s],
+            density_kg_m3: self.air_density_kg_m3,
+            drag: &self.drag,
+        };
         self.rotors.actuate(
             ctx.bodies,
             &mut self.sample.rotors,
             self.mode.prescribed(),
+            Some(&air),
             ctx.t_s,
             ctx.dt_s,
             &self.name,
@@ -344,6 +521,9 @@ impl Multirotor {
     pub(crate) fn post_physics(&mut self, ctx: &StepCtx) -> Result<()> {
         check_bodies(ctx.bodies, &self.bodies, &self.name, ctx.t_s)?;
         self.sense(ctx);
+        if !self.faults.is_empty() {
+            self.track_faults();
+        }
         if ctx.step.is_multiple_of(ctx.couple_every) {
             self.couple(ctx);
         }
@@ -361,7 +541,7 @@ impl Multirotor {
         }
     }
 
-    fn estimate(&mut self, ctl_dt: f64) {
+    fn estimate(&mut self, ctl_dt: f64, scene: &super::super::scene::Scene) {
         let Some(est) = self.estimator.as_mut() else {
             return;
         };
@@ -386,6 +566,17 @@ impl Multirotor {
         s.roll_est_rad = roll;
         s.pitch_est_rad = pitch;
         s.estimator_on = true;
+        if let Some(nav) = self.nav.as_mut() {
+            if est.any_saturated() {
+                nav.skip_currents();
+            } else {
+                let fit = self.plane.coefficients(meas);
+                nav.fuse_currents(fit, &self.plane_covariance, scene, self.hub_centroid_z_m);
+            }
+            if let Some(n) = s.nav.as_mut() {
+                n.ekf_currents_fused = nav.sample.ekf_currents_fused;
+            }
+        }
     }
 
     fn control(&mut self, ctx: &StepCtx, ctl_dt: f64) {
@@ -400,7 +591,15 @@ impl Multirotor {
             rates_rad_s: s.rates_rad_s,
         };
         let mut fb_estimate = false;
-        if on_estimate && in_ge_est {
+        if self.feedback == Feedback::Ekf
+            && let Some(e) = self.nav.as_ref().and_then(|n| n.ekf.as_ref())
+        {
+            let st = e.state();
+            state.position_m = st.position_m;
+            state.velocity_m_s = st.velocity_m_s;
+            state.rpy_rad = rpy_of(&e.attitude());
+            state.rates_rad_s = e.rates_rad_s();
+        } else if on_estimate && in_ge_est {
             // The surface under the hub centroid, from the map: the estimate is a height above it.
             let c = hub_centroid(&s.rotors);
             let elevation = ctx.scene.elevation_m(c.x, c.y);

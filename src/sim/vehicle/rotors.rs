@@ -1,8 +1,21 @@
 //! A vehicle's rotors: hub and thrust axis on their body, propeller, ground-effect model, motor
 //! and ESC, current sensor with one noise stream per rotor. The stages every vehicle type shares:
-//! sense (hub pose, height by a ray along the thrust axis against the static geometry, speeds,
-//! currents), actuate (motors over dt, thrust with the ground-effect factor) and apply (thrust at
-//! the hub, reaction torque about the axis).
+//! sense (hub pose, heights by rays along the thrust axis against the static geometry, speeds,
+//! currents), actuate (motors over dt, thrust with the ground-effect factor, drag and inflow in
+//! the air the vehicle flies in) and apply (the wrench on the bodies).
+//!
+//! **Ground effect over the disc.** Heights are measured along the thrust axis (the direction
+//! the wake leaves the disc, which the ground turns), not along gravity: the two differ by
+//! 1/cos(tilt), 6 % at the controller's 0.35 rad limit. Each rotor casts its centre's ray and,
+//! where a surface can lie within the model's reach (the height at which its factor comes within
+//! 1e-4 of 1: 3.2 R for He's model of the shipped vehicles; found by an AABB test of the disc's
+//! column against the static shapes), a ring of `disc_rays − 1` more over its disc. The factor is
+//! the mean of the samples' factors — each sample standing for an equal area: the centre for the
+//! inner disc of radius R/√n, the ring at radius R·√((n+1)/2n) (the RMS radius of the annulus
+//! outside it), started 15° off the body's x axis so that no two ring samples cross an edge
+//! along a body axis together. The mean is of factors, not of heights: a disc half over a pad
+//! feels half of each surface's effect, which is what averaging the wake's image over the disc
+//! gives to first order; it does not model the wake spilling off an edge.
 
 use super::super::scene::Scene;
 use crate::aero::{GroundEffect, Propeller};
@@ -61,6 +74,53 @@ pub(crate) struct Rotor {
     pub(crate) ground_effect: GroundEffect,
     pub(crate) motor: Motor,
     rng: NoiseRng,
+    /// Ring samples over the disc, relative to the hub, in the body frame.
+    ring_local: Vec<Vector>,
+    /// Height below which the ground-effect factor differs from 1 by more than 1e-4, m.
+    reach_m: f64,
+    /// Fraction of its thrust the rotor still gives (a fault lowers it).
+    pub(crate) effectiveness: f64,
+    /// Whether a fault stopped it.
+    pub(crate) stopped: bool,
+    /// Current-sensor bias added by a fault, A.
+    pub(crate) current_bias_a: f64,
+    /// Whether a fault silenced its current sensor.
+    pub(crate) current_dropout: bool,
+}
+
+/// The air a vehicle's rotors and body fly in, for one actuate.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Air<'a> {
+    /// The air's velocity at the vehicle (wind and wakes), world frame, m/s.
+    pub(crate) velocity_m_s: [f64; 3],
+    /// Density, kg/m³.
+    pub(crate) density_kg_m3: f64,
+    /// The vehicle's drag coefficients.
+    pub(crate) drag: &'a crate::aero::drag::Drag,
+}
+
+/// The ring of `n − 1` samples of a disc of radius `radius_m` about `axis` (unit), with two
+/// directions in its plane: see the module's header.
+fn ring(axis: Vector, radius_m: f64, n: u32) -> Vec<Vector> {
+    if n <= 1 {
+        return Vec::new();
+    }
+    let helper = if axis.x.abs() < 0.9 {
+        Vector::X
+    } else {
+        Vector::Y
+    };
+    let e1 = (helper - axis * axis.dot(helper)).normalize();
+    let e2 = axis.cross(e1);
+    let r = radius_m * ((f64::from(n) + 1.0) / (2.0 * f64::from(n))).sqrt();
+    let m = n - 1;
+    (0..m)
+        .map(|k| {
+            let phi =
+                std::f64::consts::PI / 12.0 + std::f64::consts::TAU * f64::from(k) / f64::from(m);
+            (e1 * phi.cos() as Real + e2 * phi.sin() as Real) * r as Real
+        })
+        .collect()
 }
 
 /// The rotors of one vehicle.
@@ -119,11 +179,19 @@ impl Rotors {
                 .unwrap_or_else(rapier3d::na::Isometry3::identity);
             let t = local.translation.vector;
             let a = local.rotation * rapier3d::na::Vector3::z();
+            let axis_local = Vector::new(a.x as Real, a.y as Real, a.z as Real);
+            let radius = r.propeller.radius_m;
             rotors.push(Rotor {
+                ring_local: ring(axis_local, radius, spec.aero.disc_rays),
+                reach_m: ground_effect.reach_m(radius, 1e-4, spec.aero.cutoff_height_m),
+                effectiveness: 1.0,
+                stopped: false,
+                current_bias_a: 0.0,
+                current_dropout: false,
                 name: r.link.clone(),
                 body: body_of(&r.link)?,
                 hub_local: Vector::new(t.x as Real, t.y as Real, t.z as Real),
-                axis_local: Vector::new(a.x as Real, a.y as Real, a.z as Real),
+                axis_local,
                 spin: f64::from(r.spin),
                 propeller: r.propeller,
                 ground_effect,
@@ -170,10 +238,29 @@ impl Rotors {
             let st = &r.motor.state;
             s.current_a = st.current_a;
             s.omega_rad_s = st.omega_rad_s;
-            s.current_meas_a = self.sensor.measure(st, &mut r.rng);
+            let measured = self.sensor.measure(st, &mut r.rng) + r.current_bias_a;
+            s.current_meas_a = if r.current_dropout { 0.0 } else { measured };
             let w = st.omega_rad_s;
-            s.ge_factor = r.ground_effect.factor(hit, r.propeller.radius_m);
-            s.thrust_n = s.ge_factor * r.propeller.c_f * w * w.abs();
+            let radius = r.propeller.radius_m;
+            let mut factor = r.ground_effect.factor(hit, radius);
+            if !r.ring_local.is_empty() && r.reach_m > 0.0 {
+                // The disc's column down to the reach, as an axis-aligned box.
+                let below = hub - axis * r.reach_m as Real;
+                let pad = Vector::splat(radius as Real);
+                if scene.any_near(hub.min(below) - pad, hub.max(below) + pad) {
+                    let rot = body.rotation();
+                    let mut sum = factor;
+                    for off in &r.ring_local {
+                        let p = hub + rot * *off;
+                        sum += r
+                            .ground_effect
+                            .factor(scene.cast_ray_m(p, -axis, r.reach_m), radius);
+                    }
+                    factor = sum / (r.ring_local.len() + 1) as f64;
+                }
+            }
+            s.ge_factor = factor;
+            s.thrust_n = r.effectiveness * s.ge_factor * r.propeller.c_f * w * w.abs();
         }
     }
 
@@ -185,6 +272,7 @@ impl Rotors {
         bodies: &RigidBodySet,
         samples: &mut [RotorSample],
         prescribed: Option<&[f64]>,
+        air: Option<&Air>,
         t_s: f64,
         dt_s: f64,
         vehicle: &str,
@@ -193,13 +281,14 @@ impl Rotors {
             for (i, s) in samples.iter_mut().enumerate() {
                 s.thrust_n = f.get(i).copied().unwrap_or(0.0);
             }
-            self.compute_wrenches(bodies, samples, true);
+            self.compute_wrenches(bodies, samples, true, None);
             return Ok(());
         }
         // The motors' sub-steps interleaved: their dependency chains overlap in the core.
         let mut sub_steps = 0;
         for (r, s) in self.rotors.iter_mut().zip(samples.iter()) {
-            sub_steps = sub_steps.max(r.motor.begin_step(s.omega_ref_rad_s, dt_s));
+            let reference = if r.stopped { 0.0 } else { s.omega_ref_rad_s };
+            sub_steps = sub_steps.max(r.motor.begin_step(reference, dt_s));
         }
         for k in 0..sub_steps {
             for r in &mut self.rotors {
@@ -221,24 +310,27 @@ impl Rotors {
             }
             // The factor of the heights sensed after the last physics step (`sense`): the state
             // the thrust acts from.
-            s.thrust_n = s.ge_factor * r.propeller.c_f * w * w.abs();
+            s.thrust_n = r.effectiveness * s.ge_factor * r.propeller.c_f * w * w.abs();
             s.omega_rad_s = w;
             s.current_a = r.motor.state.current_a;
         }
-        self.compute_wrenches(bodies, samples, false);
+        self.compute_wrenches(bodies, samples, false, air);
         Ok(())
     }
 
     /// The wrench of the rotors on their bodies for the thrusts of `samples`: each rotor's thrust
     /// at its hub and (unless `no_reaction`) its reaction torque, summed per body (force, and
-    /// torque about the body's centre of mass). Computed with the vehicle's other stages (in
-    /// parallel across vehicles); [`Self::apply`] only adds the sums.
+    /// torque about the body's centre of mass), with each rotor's drag and inflow force and the
+    /// body's drag in `air`. Computed with the vehicle's other stages (in parallel across
+    /// vehicles); [`Self::apply`] only adds the sums.
     fn compute_wrenches(
         &mut self,
         bodies: &RigidBodySet,
         samples: &[RotorSample],
         no_reaction: bool,
+        air: Option<&Air>,
     ) {
+        let air = air.filter(|a| a.drag.is_active());
         self.wrenches.clear();
         let mut k = 0;
         while k < self.rotors.len() {
@@ -251,7 +343,19 @@ impl Rotors {
                 let (r, s) = (&self.rotors[k], &samples[k]);
                 let axis = rot * r.axis_local;
                 let hub = body.position().transform_point(r.hub_local);
-                let f = axis * s.thrust_n as Real;
+                let mut f = axis * s.thrust_n as Real;
+                if let Some(a) = air {
+                    let v = body.velocity_at_point(hub);
+                    let rel = [
+                        v.x as f64 - a.velocity_m_s[0],
+                        v.y as f64 - a.velocity_m_s[1],
+                        v.z as f64 - a.velocity_m_s[2],
+                    ];
+                    let d = a
+                        .drag
+                        .rotor_force_n(r.motor.state.omega_rad_s, rel, v3(axis));
+                    f += Vector::new(d[0] as Real, d[1] as Real, d[2] as Real);
+                }
                 force += f;
                 torque += (hub - com).cross(f);
                 if !no_reaction {
@@ -259,6 +363,18 @@ impl Rotors {
                     torque += axis * (-r.spin * r.propeller.c_q * w * w.abs()) as Real;
                 }
                 k += 1;
+            }
+            if let Some(a) = air.filter(|_| k == self.rotors.len()) {
+                // The body's drag, on the body of the last rotors (a multirotor's only body).
+                let v = body.linvel();
+                let rel = Vector::new(
+                    (v.x as f64 - a.velocity_m_s[0]) as Real,
+                    (v.y as f64 - a.velocity_m_s[1]) as Real,
+                    (v.z as f64 - a.velocity_m_s[2]) as Real,
+                );
+                let local = v3(rot.inverse() * rel);
+                let d = a.drag.body_force_n(local, a.density_kg_m3);
+                force += rot * Vector::new(d[0] as Real, d[1] as Real, d[2] as Real);
             }
             self.wrenches.push((handle, force, torque));
         }

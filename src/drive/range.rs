@@ -1,0 +1,145 @@
+//! The downward rangefinder: the distance along the body's −z axis to the static geometry, with
+//! white noise, a range window, and dropouts where its field of view straddles an edge (the
+//! returns of two surfaces mix: a time-of-flight sensor reports no valid range).
+//!
+//! Defaults are ST VL53L1X's datasheet (DS12385) in short distance mode: 4 cm to 1.3 m, a 20 ms
+//! timing budget (50 Hz, one budget of latency), a 27° field of view, ranging error ±20 mm (read
+//! as 2σ: 10 mm). An edge is detected when the four rays at the field of view's rim disagree with
+//! the centre by more than `edge_threshold_m`.
+
+use super::delay::{Delay, steps_of};
+use super::sensor::{NoiseRng, noise_stream};
+use rand_distr::{Distribution, StandardNormal};
+use serde::Deserialize;
+
+/// `[vehicle.sensors.range]`.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RangeSpec {
+    /// Sample rate, Hz.
+    #[serde(default = "d_rate")]
+    pub rate_hz: f64,
+    /// White noise, 1σ, m.
+    #[serde(default = "d_noise")]
+    pub noise_m: f64,
+    /// Shortest valid range, m.
+    #[serde(default = "d_min")]
+    pub min_range_m: f64,
+    /// Longest valid range, m.
+    #[serde(default = "d_max")]
+    pub max_range_m: f64,
+    /// Full field of view, rad.
+    #[serde(default = "d_fov")]
+    pub field_of_view_rad: f64,
+    /// Spread of the rim's ranges about the centre's that counts as an edge, m.
+    #[serde(default = "d_edge")]
+    pub edge_threshold_m: f64,
+    /// Latency, s.
+    #[serde(default = "d_latency")]
+    pub latency_s: f64,
+}
+
+fn d_rate() -> f64 {
+    50.0
+}
+fn d_noise() -> f64 {
+    0.010
+}
+fn d_min() -> f64 {
+    0.04
+}
+fn d_max() -> f64 {
+    1.3
+}
+fn d_fov() -> f64 {
+    27f64.to_radians()
+}
+fn d_edge() -> f64 {
+    0.02
+}
+fn d_latency() -> f64 {
+    0.02
+}
+
+impl Default for RangeSpec {
+    fn default() -> Self {
+        Self {
+            rate_hz: d_rate(),
+            noise_m: d_noise(),
+            min_range_m: d_min(),
+            max_range_m: d_max(),
+            field_of_view_rad: d_fov(),
+            edge_threshold_m: d_edge(),
+            latency_s: d_latency(),
+        }
+    }
+}
+
+/// Why a range reading is missing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RangeDropout {
+    /// Nothing within the range window.
+    OutOfRange,
+    /// The field of view straddles an edge.
+    Edge,
+}
+
+/// The rangefinder of one vehicle.
+#[derive(Debug, Clone)]
+pub(crate) struct Rangefinder {
+    pub(crate) spec: RangeSpec,
+    rng: NoiseRng,
+    period_s: f64,
+    next_s: f64,
+    delay: Delay<(f64, Result<f64, RangeDropout>)>,
+}
+
+impl Rangefinder {
+    pub(crate) fn new(spec: RangeSpec, seed: u64, owner: &str) -> Self {
+        let period_s = 1.0 / spec.rate_hz;
+        Self {
+            spec,
+            rng: noise_stream(seed, owner, "range"),
+            period_s,
+            next_s: 0.0,
+            delay: Delay::new(
+                steps_of(spec.latency_s, period_s),
+                (0.0, Err(RangeDropout::OutOfRange)),
+            ),
+        }
+    }
+
+    /// Whether a sample is due at `t_s` (the caller then casts the rays).
+    pub(crate) fn due(&self, t_s: f64) -> bool {
+        t_s + 1e-9 >= self.next_s
+    }
+
+    /// A reading from the centre ray's range and the rim's ranges (`None`: no surface within
+    /// the maximum), returned after the latency: `(time measured, range or why not)`.
+    pub(crate) fn sample(
+        &mut self,
+        t_s: f64,
+        centre_m: Option<f64>,
+        rim_m: [Option<f64>; 4],
+    ) -> Option<(f64, Result<f64, RangeDropout>)> {
+        self.next_s += self.period_s;
+        let n: f64 = StandardNormal.sample(&mut self.rng);
+        let s = self.spec;
+        let reading = match centre_m {
+            Some(d) if d >= s.min_range_m && d <= s.max_range_m => {
+                // The rim's rays are longer by 1/cos(fov/2) over a flat surface.
+                let flat = d / (0.5 * s.field_of_view_rad).cos();
+                let edge = rim_m
+                    .iter()
+                    .any(|r| r.is_none_or(|r| (r - flat).abs() > s.edge_threshold_m));
+                if edge {
+                    Err(RangeDropout::Edge)
+                } else {
+                    Ok(d + s.noise_m * n)
+                }
+            }
+            _ => Err(RangeDropout::OutOfRange),
+        };
+        self.delay.push((t_s, reading))
+    }
+}

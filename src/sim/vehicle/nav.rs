@@ -1,0 +1,278 @@
+//! A multirotor's navigation: its IMU, barometer, rangefinder and GNSS sampled from the true
+//! state every step, and the error-state EKF ([`crate::estimate::ekf`]) they feed — with, in
+//! ground effect, the current-based plane fit. The filter sees only the readings, the map of the
+//! static surfaces and the vehicle's nominal geometry.
+
+use super::super::scene::Scene;
+use super::rotors::v3;
+use crate::config::entry::VehicleSpec;
+use crate::drive::baro::Baro;
+use crate::drive::gnss::Gnss;
+use crate::drive::imu::Imu;
+use crate::drive::range::{RangeDropout, Rangefinder};
+use crate::drive::sensor::noise_stream;
+use crate::estimate::ekf::Ekf;
+use rand_distr::{Distribution, StandardNormal};
+use rapier3d::na::{Quaternion, UnitQuaternion};
+use rapier3d::prelude::*;
+
+/// What a multirotor's navigation sensors and filter report at one time.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct NavSample {
+    /// Latest gyroscope reading, body frame, rad/s.
+    pub gyro_rad_s: [f64; 3],
+    /// Latest accelerometer reading (specific force), body frame, m/s².
+    pub accel_m_s2: [f64; 3],
+    /// The true specific force at the IMU, body frame, m/s².
+    pub specific_force_m_s2: [f64; 3],
+    /// Latest barometric altitude, m.
+    pub baro_m: f64,
+    /// Latest valid range along the body's −z axis, m (held through dropouts).
+    pub range_m: f64,
+    /// Whether the latest range reading was valid.
+    pub range_valid: bool,
+    /// Range dropouts so far.
+    pub range_dropouts: u64,
+    /// Latest GNSS fix, m.
+    pub gnss_m: [f64; 3],
+    /// Whether GNSS is in an outage.
+    pub gnss_outage: bool,
+    /// Whether the filter runs.
+    pub ekf_on: bool,
+    /// The filter's position, m.
+    pub ekf_position_m: [f64; 3],
+    /// The filter's velocity, m/s.
+    pub ekf_velocity_m_s: [f64; 3],
+    /// The filter's roll, pitch, yaw (Z-Y-X), rad.
+    pub ekf_rpy_rad: [f64; 3],
+    /// The filter's gyroscope bias, rad/s.
+    pub ekf_gyro_bias_rad_s: [f64; 3],
+    /// The filter's accelerometer bias, m/s².
+    pub ekf_accel_bias_m_s2: [f64; 3],
+    /// 1σ of the filter's position, m.
+    pub ekf_position_std_m: [f64; 3],
+    /// Normalised estimation error squared of position, velocity and attitude (9 states;
+    /// against the truth, which the filter never sees).
+    pub ekf_nees: f64,
+    /// Bit k set: the filter refused the last 10 updates of source k (0 baro, 1 GNSS, 2 range,
+    /// 3 currents) — a source it no longer trusts.
+    pub ekf_untrusted: u8,
+    /// Whether the current-based measurement was fused at the last control step.
+    pub ekf_currents_fused: bool,
+}
+
+/// The navigation stack of one multirotor.
+pub(crate) struct Nav {
+    imu: Option<Imu>,
+    baro: Option<Baro>,
+    range: Option<Rangefinder>,
+    pub(crate) gnss: Option<Gnss>,
+    pub(crate) ekf: Option<Ekf>,
+    prev_velocity: Option<[f64; 3]>,
+    gravity_m_s2: f64,
+    /// When the GNSS outage ends, s.
+    pub(crate) gnss_outage_until_s: f64,
+    pub(crate) sample: NavSample,
+}
+
+/// Refusals in a row after which a source is reported untrusted.
+const UNTRUSTED_AFTER: u32 = 10;
+
+/// Roll, pitch, yaw (Z-Y-X) of `world_from_body`.
+pub(crate) fn rpy_of(q: &UnitQuaternion<f64>) -> [f64; 3] {
+    let (r, p, y) = q.euler_angles();
+    [r, p, y]
+}
+
+impl Nav {
+    /// The stack `spec` fits, or `None` without any navigation sensor.
+    pub(crate) fn build(
+        spec: &VehicleSpec,
+        seed: u64,
+        owner: &str,
+        gravity_m_s2: f64,
+        start_m: [f64; 3],
+        yaw_rad: f64,
+        ekf_on: bool,
+    ) -> Option<Self> {
+        let s = &spec.sensors;
+        if !s.any() {
+            return None;
+        }
+        let imu = s.imu.map(|i| Imu::new(i, seed, owner));
+        let ekf = match (&imu, ekf_on) {
+            (Some(imu), true) => {
+                let mut rng = noise_stream(seed, owner, "ekf/initial");
+                let mut draw = || [(); 3].map(|_| StandardNormal.sample(&mut rng));
+                let perturbation = [draw(), draw(), draw()];
+                Some(Ekf::new(
+                    spec.ekf,
+                    imu.spec,
+                    s.baro.map_or(0.0, |b| b.drift_m_rt_s),
+                    gravity_m_s2,
+                    start_m,
+                    UnitQuaternion::from_euler_angles(0.0, 0.0, yaw_rad),
+                    perturbation,
+                ))
+            }
+            _ => None,
+        };
+        Some(Self {
+            imu,
+            baro: s.baro.map(|b| Baro::new(b, seed, owner)),
+            range: s.range.map(|r| Rangefinder::new(r, seed, owner)),
+            gnss: s.gnss.map(|g| Gnss::new(g, seed, owner)),
+            ekf,
+            prev_velocity: None,
+            gravity_m_s2,
+            gnss_outage_until_s: f64::INFINITY,
+            sample: NavSample {
+                ekf_on,
+                ..Default::default()
+            },
+        })
+    }
+
+    /// Injects a gyroscope bias step, rad/s.
+    pub(crate) fn add_gyro_bias(&mut self, step_rad_s: [f64; 3]) {
+        if let Some(imu) = self.imu.as_mut() {
+            for (b, s) in imu.gyro_fault_rad_s.iter_mut().zip(step_rad_s) {
+                *b += s;
+            }
+        }
+    }
+
+    /// Samples every sensor at `t_s` from the body's true state and runs the filter on what
+    /// arrives.
+    pub(crate) fn sense(&mut self, t_s: f64, dt_s: f64, body: &RigidBody, scene: &Scene) {
+        let p = v3(body.translation());
+        let v = v3(body.linvel());
+        let rot = *body.rotation();
+        let rates = v3(rot.inverse() * body.angvel());
+        let a = match self.prev_velocity {
+            Some(pv) if dt_s > 0.0 => [
+                (v[0] - pv[0]) / dt_s,
+                (v[1] - pv[1]) / dt_s,
+                (v[2] - pv[2]) / dt_s,
+            ],
+            _ => [0.0; 3],
+        };
+        self.prev_velocity = Some(v);
+        let f_world = Vector::new(
+            a[0] as Real,
+            a[1] as Real,
+            (a[2] + self.gravity_m_s2) as Real,
+        );
+        let f_body = v3(rot.inverse() * f_world);
+        let s = &mut self.sample;
+        s.specific_force_m_s2 = f_body;
+        if t_s >= self.gnss_outage_until_s
+            && let Some(g) = self.gnss.as_mut()
+        {
+            g.outage = false;
+            self.gnss_outage_until_s = f64::INFINITY;
+        }
+        if let Some(imu) = self.imu.as_mut()
+            && let Some(r) = imu.sample(t_s, rates, f_body)
+        {
+            s.gyro_rad_s = r.gyro_rad_s;
+            s.accel_m_s2 = r.accel_m_s2;
+            if let Some(e) = self.ekf.as_mut() {
+                e.propagate(r, imu.period_s());
+            }
+        }
+        if let Some(b) = self.baro.as_mut()
+            && let Some((t_meas, alt)) = b.sample(t_s, p[2])
+        {
+            s.baro_m = alt;
+            if let Some(e) = self.ekf.as_mut().filter(|e| e.spec().baro) {
+                e.update_baro(alt, t_s - t_meas, b.spec.noise_m);
+            }
+        }
+        if let Some(g) = self.gnss.as_mut() {
+            s.gnss_outage = g.outage;
+            if let Some((t_meas, fix)) = g.sample(t_s, p) {
+                s.gnss_m = fix;
+                if let Some(e) = self.ekf.as_mut().filter(|e| e.spec().gnss) {
+                    e.update_gnss(
+                        fix,
+                        t_s - t_meas,
+                        [g.spec.horizontal_noise_m, g.spec.vertical_noise_m],
+                    );
+                }
+            }
+        }
+        if let Some(r) = self.range.as_mut()
+            && r.due(t_s)
+        {
+            let origin = body.translation();
+            let down = rot * -Vector::Z;
+            let max = r.spec.max_range_m * 1.5;
+            let centre = scene.cast_ray_m(origin, down, max);
+            let half = (0.5 * r.spec.field_of_view_rad) as Real;
+            let rim = [Vector::X, Vector::Y, -Vector::X, -Vector::Y].map(|side| {
+                let tilt = Rotation::from_scaled_axis(Vector::Z.cross(side) * half);
+                scene.cast_ray_m(origin, rot * (tilt * -Vector::Z), max * 2.0)
+            });
+            if let Some((t_meas, reading)) = r.sample(t_s, centre, rim) {
+                s.range_valid = reading.is_ok();
+                match reading {
+                    Ok(d) => {
+                        s.range_m = d;
+                        if let Some(e) = self.ekf.as_mut().filter(|e| e.spec().range) {
+                            let est = e.state().position_m;
+                            let elevation = scene.elevation_m(est[0] as Real, est[1] as Real);
+                            e.update_range(d, t_s - t_meas, elevation, r.spec.noise_m);
+                        }
+                    }
+                    Err(RangeDropout::Edge | RangeDropout::OutOfRange) => s.range_dropouts += 1,
+                }
+            }
+        }
+        if let Some(e) = self.ekf.as_ref() {
+            let st = e.state();
+            s.ekf_position_m = st.position_m;
+            s.ekf_velocity_m_s = st.velocity_m_s;
+            s.ekf_rpy_rad = rpy_of(&e.attitude());
+            s.ekf_gyro_bias_rad_s = st.gyro_bias_rad_s;
+            s.ekf_accel_bias_m_s2 = st.accel_bias_m_s2;
+            let var = e.variances();
+            s.ekf_position_std_m = [var[0].sqrt(), var[1].sqrt(), var[2].sqrt()];
+            let truth = UnitQuaternion::from_quaternion(Quaternion::new(
+                rot.w as f64,
+                rot.x as f64,
+                rot.y as f64,
+                rot.z as f64,
+            ));
+            s.ekf_nees = e.nees_9(p, v, truth).unwrap_or(f64::INFINITY);
+            s.ekf_untrusted = 0;
+            for k in 0..4 {
+                if e.rejected_run[k] >= UNTRUSTED_AFTER {
+                    s.ekf_untrusted |= 1 << k;
+                }
+            }
+        }
+    }
+
+    /// Fuses the current-based plane fit `[z, b, c]` when the filter takes it.
+    pub(crate) fn fuse_currents(
+        &mut self,
+        fit: [f64; 3],
+        unit_covariance: &[[f64; 3]; 3],
+        scene: &Scene,
+        hub_centroid_z_m: f64,
+    ) {
+        let Some(e) = self.ekf.as_mut().filter(|e| e.spec().currents) else {
+            return;
+        };
+        let est = e.state().position_m;
+        let elevation = scene.elevation_m(est[0] as Real, est[1] as Real);
+        self.sample.ekf_currents_fused =
+            e.update_currents(fit, unit_covariance, elevation, hub_centroid_z_m);
+    }
+
+    /// Marks the current-based measurement as not fused (out of ground effect or saturated).
+    pub(crate) fn skip_currents(&mut self) {
+        self.sample.ekf_currents_fused = false;
+    }
+}
