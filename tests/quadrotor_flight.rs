@@ -108,27 +108,28 @@ fn hover_over_a_pad_estimates_pass_its_edge_and_account_for_energy() {
     assert!(hover.iter().all(|r| (r[gap] - 0.1).abs() < 1e-3));
     // 2. Passing the edge: rotors 1 and 2 (y = +0.18 m) leave the 3 cm slab first.
     let (h1, h4) = (col(&h, "rotor1_height_m"), col(&h, "rotor4_height_m"));
+    // Over flat ground the two differ by the roll alone: h1 − h4 = 2a·cos θ·sin φ (rotors 1 and
+    // 4 are at y = ±a); over the edge, by the slab's 3 cm more.
+    let tilt = |r: &Vec<f64>| 2.0 * 0.1767767 * r[pitch].cos() * r[roll].sin();
     let split: Vec<&Vec<f64>> = rows
         .iter()
-        .filter(|r| (r[h1] - r[h4]).abs() > 0.02)
+        .filter(|r| (r[h1] - r[h4] - tilt(r)).abs() > 0.015)
         .collect();
     assert!(
         !split.is_empty(),
         "the pass never put one rotor over the edge"
     );
-    for r in &split {
-        // Over flat ground the two would differ by the roll alone: h1 − h4 = 2a·cos θ·sin φ
-        // (rotors 1 and 4 are at y = ±a); over the edge, by the slab's 3 cm more.
-        let tilt = 2.0 * 0.1767767 * r[pitch].cos() * r[roll].sin();
-        let d = r[h1] - r[h4] - tilt;
-        assert!(
-            (d - 0.03).abs() < 1e-3,
-            "t = {}: {} vs {}",
-            r[t],
-            r[h1],
-            r[h4]
-        );
-    }
+    // A ray tilted by the roll meets the slab's 3 cm side face within tan φ·h (under a
+    // millimetre) of the edge: a sample or two there lies between the two surfaces.
+    let side_face = split
+        .iter()
+        .filter(|r| (r[h1] - r[h4] - tilt(r) - 0.03).abs() >= 1e-3)
+        .count();
+    assert!(
+        side_face <= 2,
+        "{side_face} of {} samples over the edge are not 3 cm apart",
+        split.len()
+    );
     // 3. Bookkeeping: the discharged capacity is the integral of the battery current, and the
     //    received energy the integral of the received power.
     let (i_col, c_col, p_col) = (

@@ -158,6 +158,18 @@ impl Model {
                 message,
             }
         };
+        for joint in &self.robot.joints {
+            for (end, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
+                if !self.robot.links.iter().any(|l| &l.name == link) {
+                    return Err(Error::Invalid {
+                        path: self.urdf_path.clone(),
+                        line: find_line(urdf_src, &format!("name=\"{}\"", joint.name)),
+                        field: format!("joint `{}` {end}", joint.name),
+                        message: format!("names the link `{link}`, which the file does not have"),
+                    });
+                }
+            }
+        }
         for link in &self.robot.links {
             let i = &link.inertial;
             let m = i.mass.value;

@@ -298,6 +298,18 @@ impl CurrentEstimator {
             } else {
                 0.0
             };
+            // A spinning motor draws at least its friction current: a reading below half of it
+            // is a sensor that has failed (a dropout reads zero), not a height.
+            let w_ref = omega_ref_rad_s[i];
+            let no_load_a = (n.viscous_nm_s_rad * w_ref.abs() + n.coulomb_nm) / n.k_tau_nm_a;
+            let implausible = !current_meas_a[i].is_finite()
+                || (w_ref.abs() > 0.0 && current_meas_a[i] < 0.5 * no_load_a);
+            if implausible {
+                let est = &mut self.rotors[i];
+                est.saturated = true;
+                est.current_ratio = 0.0;
+                continue;
+            }
             let current = current_meas_a[i] - friction - inertial;
             let ratio = if i_inf > 0.0 {
                 current / i_inf

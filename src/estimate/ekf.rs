@@ -17,7 +17,8 @@
 //! **Gates.** Every update is refused when its normalised innovation squared exceeds
 //! `gate_nis` (χ² with the measurement's dimension, 99.9 % by default): a fault then shows as a run
 //! of rejections, counted per source. The current-based measurement is used only while every
-//! rotor's estimate is inside ground effect and unsaturated; its covariance is the plane fit's
+//! rotor's estimate is inside ground effect and unsaturated, and not before the vehicle's
+//! `control.estimate_feedback_from_s` (the take-off and the estimator's own transient); its covariance is the plane fit's
 //! `(AᵀA)⁻¹` times the per-rotor height variance `current_height_std_m²`.
 
 use crate::drive::imu::{ImuReading, ImuSpec};
@@ -56,6 +57,10 @@ pub struct EkfSpec {
     /// height, roll and pitch).
     #[serde(default = "d_current_std")]
     pub current_height_std_m: f64,
+    /// An error of the current-based roll and pitch beyond the heights' noise (the rotors'
+    /// unequal loads in wind), 1σ, rad: added to their covariance.
+    #[serde(default = "d_current_tilt")]
+    pub current_tilt_std_rad: f64,
     /// Normalised-innovation gate of every update (per measurement, of its χ² law).
     #[serde(default = "d_gate")]
     pub gate_nis: f64,
@@ -77,6 +82,9 @@ fn d_true() -> bool {
 fn d_current_std() -> f64 {
     0.005
 }
+fn d_current_tilt() -> f64 {
+    0.005
+}
 fn d_gate() -> f64 {
     16.27
 }
@@ -96,6 +104,7 @@ impl Default for EkfSpec {
             range: false,
             currents: false,
             current_height_std_m: d_current_std(),
+            current_tilt_std_rad: d_current_tilt(),
             gate_nis: d_gate(),
             covariance_period_s: d_cov_period(),
             initial_std: d_init(),
@@ -445,7 +454,10 @@ impl Ekf {
             h[(2, TH + j)] = ux[(1, j)];
         }
         let var = self.spec.current_height_std_m.powi(2);
-        let r = Matrix3::from_fn(|i, j| unit_covariance[i][j] * var);
+        let tilt_var = self.spec.current_tilt_std_rad.powi(2);
+        let r = Matrix3::from_fn(|i, j| {
+            unit_covariance[i][j] * var + if i == j && i > 0 { tilt_var } else { 0.0 }
+        });
         self.update(Source::Currents, y, h, r)
     }
 }

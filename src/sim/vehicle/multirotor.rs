@@ -567,7 +567,9 @@ impl Multirotor {
         s.pitch_est_rad = pitch;
         s.estimator_on = true;
         if let Some(nav) = self.nav.as_mut() {
-            if est.any_saturated() {
+            // Before `estimate_feedback_from_s` (the take-off, the estimator's own transient) the
+            // filter does not take the currents either.
+            if est.any_saturated() || s.t_s < self.estimate_feedback_from_s {
                 nav.skip_currents();
             } else {
                 let fit = self.plane.coefficients(meas);

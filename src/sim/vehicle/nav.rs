@@ -52,7 +52,8 @@ pub struct NavSample {
     /// 1σ of the filter's position, m.
     pub ekf_position_std_m: [f64; 3],
     /// Normalised estimation error squared of position, velocity and attitude (9 states;
-    /// against the truth, which the filter never sees).
+    /// against the truth, which the filter never sees); −1 when its covariance block is
+    /// singular.
     pub ekf_nees: f64,
     /// Bit k set: the filter refused the last 10 updates of source k (0 baro, 1 GNSS, 2 range,
     /// 3 currents) — a source it no longer trusts.
@@ -244,7 +245,7 @@ impl Nav {
                 rot.y as f64,
                 rot.z as f64,
             ));
-            s.ekf_nees = e.nees_9(p, v, truth).unwrap_or(f64::INFINITY);
+            s.ekf_nees = e.nees_9(p, v, truth).unwrap_or(-1.0);
             s.ekf_untrusted = 0;
             for k in 0..4 {
                 if e.rejected_run[k] >= UNTRUSTED_AFTER {

@@ -1,0 +1,175 @@
+//! The navigation filter and faults: the EKF's errors are consistent with its covariance (NEES
+//! inside its χ² bounds) over seeded hovers on noisy sensors; the current-based heights make the
+//! height in ground effect better than barometer and GNSS alone; a 30 % loss of one motor keeps a
+//! quadrotor within 0.3 m; a current sensor that drops out is flagged and never gives a NaN.
+
+mod common;
+
+use dronecoil::World;
+use dronecoil::io::columns::Layout;
+use dronecoil::io::metrics::multirotor::NEES_95_9;
+use dronecoil::sim::Simulation;
+
+fn world(body: &str, duration_s: f64) -> World {
+    let src = format!(
+        "duration_s = {duration_s}\nseed = 9\n[ground]\nhalf_extent_m = 20.0\n[[vehicle]]\nname = \"quad\"\nmodel = \"../models/quadrotor.urdf\"\n{body}"
+    );
+    World::from_source(&common::root().join("worlds").join("nav_test.toml"), &src)
+        .expect("a valid world")
+}
+
+const SENSORS: &str = "[vehicle.sensors.imu]\n[vehicle.sensors.baro]\n[vehicle.sensors.gnss]\n";
+
+#[test]
+fn the_filters_errors_stay_inside_their_chi_square_bounds() {
+    // Eight seeded hovers at 2 m on IMU, barometer and GNSS, the loops closed on the filter,
+    // which starts off the truth by a draw from its initial covariance.
+    let base = world(
+        &format!(
+            "start = {{ position_m = [0.0, 0.0, 2.0] }}\n[vehicle.control]\nfeedback = \"ekf\"\n[vehicle.ekf]\ninitial_error = true\n{SENSORS}"
+        ),
+        20.0,
+    );
+    let seeds: Vec<u64> = (1..=8).collect();
+    let packed = base.packed(&seeds, 10.0).expect("packed");
+    let mut sim = Simulation::new(&packed).expect("built");
+    let (mut inside, mut total, mut sum) = (0u64, 0u64, 0.0);
+    let mut step = 0u64;
+    while sim.time_s() < 20.0 {
+        sim.step().expect("steps");
+        step += 1;
+        if step % 10 != 0 {
+            continue;
+        }
+        for v in sim.vehicles() {
+            let nav = v
+                .as_multirotor()
+                .and_then(|m| m.sample().nav)
+                .expect("a navigation sample");
+            total += 1;
+            sum += nav.ekf_nees;
+            if (NEES_95_9[0]..=NEES_95_9[1]).contains(&nav.ekf_nees) {
+                inside += 1;
+            }
+        }
+    }
+    let fraction = inside as f64 / total as f64;
+    let mean = sum / total as f64;
+    assert!(
+        fraction >= 0.90,
+        "{:.1} % of {total} samples inside [{}, {}] (mean NEES {mean:.2})",
+        100.0 * fraction,
+        NEES_95_9[0],
+        NEES_95_9[1]
+    );
+    // Not a filter that hides its errors under a huge covariance: the mean is near 9.
+    assert!((6.0..12.0).contains(&mean), "mean NEES {mean:.2}");
+}
+
+/// RMS of the filter's height error with every rotor in ground effect, after 5 s.
+fn height_error_in_ge(currents: bool) -> f64 {
+    let w = world(
+        &format!(
+            "start = {{ position_m = [0.0, 0.0, 0.17] }}\n[vehicle.sensor]\nnoise_std_a = 0.1\n[vehicle.estimator]\nenabled = true\nceiling_m = 0.45\n[vehicle.ekf]\nenabled = true\ncurrents = {currents}\n{SENSORS}"
+        ),
+        20.0,
+    );
+    let mut sim = Simulation::new(&w).expect("built");
+    let (mut sq, mut n) = (0.0, 0.0);
+    while sim.time_s() < 20.0 {
+        sim.step().expect("steps");
+        let s = common::multirotor(&sim, "quad");
+        if sim.time_s() > 5.0 && s.in_ge {
+            let nav = s.nav.expect("navigation");
+            sq += (nav.ekf_position_m[2] - s.position_m[2]).powi(2);
+            n += 1.0;
+        }
+    }
+    assert!(n > 10_000.0, "in ground effect: {n} samples");
+    (sq / n).sqrt()
+}
+
+#[test]
+fn current_heights_improve_the_height_in_ground_effect() {
+    let without = height_error_in_ge(false);
+    let with = height_error_in_ge(true);
+    assert!(
+        with < 0.7 * without,
+        "height error {:.2} mm with the currents against {:.2} mm with barometer and GNSS",
+        1e3 * with,
+        1e3 * without
+    );
+}
+
+#[test]
+fn a_thirty_percent_loss_of_one_motor_keeps_the_quadrotor_within_its_bound() {
+    let w = world(
+        "start = { position_m = [0.0, 0.0, 2.0] }\n[[vehicle.fault]]\nt_s = 3.0\nkind = \"motor_loss\"\nrotor = \"rotor1\"\nfraction = 0.3\n",
+        15.0,
+    );
+    let mut sim = Simulation::new(&w).expect("built");
+    while sim.time_s() < 15.0 {
+        sim.step().expect("steps");
+    }
+    let q = sim
+        .vehicle("quad")
+        .and_then(|v| v.as_multirotor())
+        .expect("quad");
+    let reports = q.fault_reports(|_| false);
+    assert_eq!(reports.len(), 1);
+    let r = &reports[0];
+    assert!(r.applied);
+    assert!(
+        r.max_deviation_m < 0.3 && r.max_deviation_m > 1e-3,
+        "largest distance from the setpoint {:.3} m",
+        r.max_deviation_m
+    );
+    assert!(r.within_bound);
+    assert_eq!(sim.contact_count(), 0);
+    // The thrust it lost is made up: rotor 1 spins faster than the others.
+    let s = q.sample();
+    assert!(s.rotors[0].omega_rad_s > 1.1 * s.rotors[2].omega_rad_s);
+}
+
+#[test]
+fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
+    let w = world(
+        &format!(
+            "start = {{ position_m = [0.0, 0.0, 0.17] }}\n[vehicle.sensor]\nnoise_std_a = 0.1\n[vehicle.estimator]\nenabled = true\nceiling_m = 0.45\n[vehicle.control]\nfeedback = \"ekf\"\n[vehicle.ekf]\ncurrents = true\n{SENSORS}[[vehicle.fault]]\nt_s = 8.0\nkind = \"current_dropout\"\nrotor = \"rotor2\"\n"
+        ),
+        12.0,
+    );
+    let mut sim = Simulation::new(&w).expect("built");
+    let layout = Layout::of(sim.vehicle("quad").expect("quad"));
+    let mut fused_before = false;
+    while sim.time_s() < 12.0 {
+        sim.step().expect("steps");
+        let v = sim.vehicle("quad").expect("quad");
+        for (name, value) in layout.values(v) {
+            assert!(
+                value.is_finite(),
+                "{name} = {value} at {:.3} s",
+                sim.time_s()
+            );
+        }
+        let s = common::multirotor(&sim, "quad");
+        let nav = s.nav.expect("navigation");
+        if sim.time_s() < 8.0 && sim.time_s() > 6.0 {
+            fused_before |= nav.ekf_currents_fused;
+        }
+        if sim.time_s() > 8.1 {
+            assert_eq!(s.rotors[1].current_meas_a, 0.0);
+            assert!(s.rotors[1].est_saturated, "the rotor's estimate is flagged");
+            assert!(
+                !nav.ekf_currents_fused,
+                "the filter no longer takes the currents"
+            );
+        }
+    }
+    assert!(fused_before, "the currents were fused before the dropout");
+    let s = common::multirotor(&sim, "quad");
+    assert!(
+        (s.position_m[2] - 0.17).abs() < 0.05,
+        "it still holds its height"
+    );
+}
