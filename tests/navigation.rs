@@ -38,7 +38,7 @@ fn the_filters_errors_stay_inside_their_chi_square_bounds() {
     while sim.time_s() < 20.0 {
         sim.step().expect("steps");
         step += 1;
-        if step % 10 != 0 {
+        if !step.is_multiple_of(10) {
             continue;
         }
         for v in sim.vehicles() {
@@ -55,6 +55,10 @@ fn the_filters_errors_stay_inside_their_chi_square_bounds() {
     }
     let fraction = inside as f64 / total as f64;
     let mean = sum / total as f64;
+    eprintln!(
+        "NEES: {:.1} % of {total} samples inside, mean {mean:.2}",
+        100.0 * fraction
+    );
     assert!(
         fraction >= 0.90,
         "{:.1} % of {total} samples inside [{}, {}] (mean NEES {mean:.2})",
@@ -93,6 +97,11 @@ fn height_error_in_ge(currents: bool) -> f64 {
 fn current_heights_improve_the_height_in_ground_effect() {
     let without = height_error_in_ge(false);
     let with = height_error_in_ge(true);
+    eprintln!(
+        "height error in ground effect: {:.2} mm with the currents, {:.2} mm without",
+        1e3 * with,
+        1e3 * without
+    );
     assert!(
         with < 0.7 * without,
         "height error {:.2} mm with the currents against {:.2} mm with barometer and GNSS",

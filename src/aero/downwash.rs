@@ -56,6 +56,33 @@ impl Wake {
     }
 }
 
+/// The downward velocity at `at_m` of every wake in `wakes` but number `own`, in air of density
+/// `rho_kg_m3`: the sum over the sources within `reach_m` in x (the largest
+/// [`Wake::max_reach_m`]), found by a window search of `order` (the wakes' indices sorted by x),
+/// m/s.
+pub fn downwash_at(
+    wakes: &[Wake],
+    order: &[u32],
+    own: usize,
+    at_m: [f64; 3],
+    rho_kg_m3: f64,
+    reach_m: f64,
+) -> f64 {
+    let reach = reach_m;
+    let x = |i: &u32| wakes[*i as usize].position_m[0];
+    let from = order.partition_point(|i| x(i) < at_m[0] - reach);
+    let mut sum = 0.0;
+    for i in &order[from..] {
+        if x(i) > at_m[0] + reach {
+            break;
+        }
+        if *i as usize != own {
+            sum += wakes[*i as usize].velocity_down_m_s(at_m, rho_kg_m3);
+        }
+    }
+    sum
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -88,31 +115,4 @@ mod tests {
         assert_eq!(w.velocity_down_m_s([0.0, 0.0, 6.0], rho), 0.0);
         assert_eq!(w.velocity_down_m_s([3.0, 0.0, 4.0], rho), 0.0);
     }
-}
-
-/// The downward velocity at `at_m` of every wake in `wakes` but number `own`, in air of density
-/// `rho_kg_m3`: the sum over the sources within `reach_m` in x (the largest
-/// [`Wake::max_reach_m`]), found by a window search of `order` (the wakes' indices sorted by x),
-/// m/s.
-pub fn downwash_at(
-    wakes: &[Wake],
-    order: &[u32],
-    own: usize,
-    at_m: [f64; 3],
-    rho_kg_m3: f64,
-    reach_m: f64,
-) -> f64 {
-    let reach = reach_m;
-    let x = |i: &u32| wakes[*i as usize].position_m[0];
-    let from = order.partition_point(|i| x(i) < at_m[0] - reach);
-    let mut sum = 0.0;
-    for i in &order[from..] {
-        if x(i) > at_m[0] + reach {
-            break;
-        }
-        if *i as usize != own {
-            sum += wakes[*i as usize].velocity_down_m_s(at_m, rho_kg_m3);
-        }
-    }
-    sum
 }

@@ -61,6 +61,11 @@ pub struct EkfSpec {
     /// unequal loads in wind), 1σ, rad: added to their covariance.
     #[serde(default = "d_current_tilt")]
     pub current_tilt_std_rad: f64,
+    /// Shortest interval between two fusions of the current-based measurement, s. The estimate
+    /// is filtered (its RLS remembers about 0.7 s), so its errors are correlated over that long:
+    /// fused every control step as if independent, they would make the filter overconfident.
+    #[serde(default = "d_current_period")]
+    pub current_period_s: f64,
     /// Normalised-innovation gate of every update (per measurement, of its χ² law).
     #[serde(default = "d_gate")]
     pub gate_nis: f64,
@@ -81,6 +86,9 @@ fn d_true() -> bool {
 }
 fn d_current_std() -> f64 {
     0.005
+}
+fn d_current_period() -> f64 {
+    0.2
 }
 fn d_current_tilt() -> f64 {
     0.005
@@ -105,6 +113,7 @@ impl Default for EkfSpec {
             currents: false,
             current_height_std_m: d_current_std(),
             current_tilt_std_rad: d_current_tilt(),
+            current_period_s: d_current_period(),
             gate_nis: d_gate(),
             covariance_period_s: d_cov_period(),
             initial_std: d_init(),
@@ -143,6 +152,9 @@ pub struct EkfState {
     pub baro_offset_m: f64,
 }
 
+/// GNSS refusals in a row after which the filter resets its position to the next fix.
+pub const GNSS_RESET_AFTER: u32 = 10;
+
 /// Past positions for delayed measurements, at the IMU rate.
 const HISTORY: usize = 128;
 
@@ -171,6 +183,8 @@ pub struct Ekf {
     pub rejected: [u64; 4],
     /// Refusals in a row per [`Source`] (a source refused 10 times running is not trusted).
     pub rejected_run: [u32; 4],
+    /// Position resets to GNSS after a run of refusals.
+    pub resets: u64,
 }
 
 impl Ekf {
@@ -222,6 +236,7 @@ impl Ekf {
             accepted: [0; 4],
             rejected: [0; 4],
             rejected_run: [0; 4],
+            resets: 0,
         }
     }
 
@@ -394,8 +409,31 @@ impl Ekf {
         self.update(Source::Baro, y, h, SMatrix::<f64, 1, 1>::new(std_m * std_m))
     }
 
-    /// A GNSS fix measured `age_s` ago, noise `[horizontal, vertical]` 1σ.
+    /// A GNSS fix measured `age_s` ago, noise `[horizontal, vertical]` 1σ. After
+    /// [`GNSS_RESET_AFTER`] refusals in a row the filter resets its position to the fix (its
+    /// covariance to the fix's, uncorrelated): GNSS is the absolute reference, and a filter that
+    /// refuses it for good is lost.
     pub fn update_gnss(&mut self, fix_m: [f64; 3], age_s: f64, std_m: [f64; 2]) -> bool {
+        let k = Source::Gnss as usize;
+        if self.rejected_run[k] >= GNSS_RESET_AFTER {
+            let now = Vector3::from(fix_m) + self.v * age_s;
+            let dp = now - self.p;
+            self.p = now;
+            for e in &mut self.history {
+                e.1 = [e.1[0] + dp.x, e.1[1] + dp.y, e.1[2] + dp.z];
+            }
+            let var = [std_m[0].powi(2), std_m[0].powi(2), std_m[1].powi(2)];
+            for (i, v) in var.iter().enumerate() {
+                for j in 0..N {
+                    self.cov[(P + i, j)] = 0.0;
+                    self.cov[(j, P + i)] = 0.0;
+                }
+                self.cov[(P + i, P + i)] = *v;
+            }
+            self.rejected_run[k] = 0;
+            self.resets += 1;
+            return true;
+        }
         let p = self.position_ago(age_s);
         let y = Vector3::from(fix_m) - p;
         let mut h = SMatrix::<f64, 3, N>::zeros();

@@ -206,7 +206,7 @@ pub struct MultirotorAccumulator {
     ledger: Option<[f64; 2]>,
     nonfinite: bool,
     last_t: f64,
-    ekf: Option<EkfAcc>,
+    ekf: Option<Box<EkfAcc>>,
 }
 
 impl MultirotorAccumulator {
@@ -278,7 +278,7 @@ impl MultirotorAccumulator {
                 self.est_pitch.add(s.pitch_est_rad - s.rpy_rad[1]);
             }
             if let Some(n) = s.nav.as_ref().filter(|n| n.ekf_on) {
-                let e = self.ekf.get_or_insert_with(EkfAcc::default);
+                let e = self.ekf.get_or_insert_with(Box::default);
                 let d: [f64; 3] = std::array::from_fn(|i| n.ekf_position_m[i] - s.position_m[i]);
                 e.pos.add((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
                 e.z.add(d[2]);
@@ -433,7 +433,7 @@ impl MultirotorAccumulator {
             endurance_with_charging_min: with,
             endurance_without_charging_min: without,
             energy_positive_laps: positive,
-            ekf: self.ekf.map(|e| EkfMetrics {
+            ekf: self.ekf.as_deref().map(|e| EkfMetrics {
                 position_rmse_m: e.pos.rms(),
                 z_rmse_m: e.z.rms(),
                 z_rmse_in_ge_m: e.z_ge.rms(),

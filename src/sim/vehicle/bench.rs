@@ -4,7 +4,7 @@
 //!
 //! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
 
-use super::rotors::{RotorSample, Rotors, hub_centroid};
+use super::rotors::{Drive, RotorSample, Rotors, hub_centroid};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
 use crate::config::model::{Model, VehicleKind};
@@ -278,8 +278,7 @@ impl Bench {
         self.rotors.actuate(
             ctx.bodies,
             &mut self.sample.rotors,
-            self.mode.prescribed(),
-            None,
+            Drive::of(self.mode.prescribed(), None),
             ctx.t_s,
             ctx.dt_s,
             &self.name,

@@ -9,7 +9,7 @@
 use super::faults::{Fault, FaultKind, FaultReport};
 use super::insert::{BodyInfo, Inserted};
 use super::nav::{Nav, NavSample, rpy_of};
-use super::rotors::{Air, RotorSample, Rotors, hub_centroid, v3};
+use super::rotors::{Air, Drive, RotorSample, Rotors, hub_centroid, v3};
 use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::aero::downwash::Wake;
 use crate::aero::drag::Drag;
@@ -509,8 +509,7 @@ impl Multirotor {
         self.rotors.actuate(
             ctx.bodies,
             &mut self.sample.rotors,
-            self.mode.prescribed(),
-            Some(&air),
+            Drive::of(self.mode.prescribed(), Some(&air)),
             ctx.t_s,
             ctx.dt_s,
             &self.name,
@@ -571,9 +570,10 @@ impl Multirotor {
             // filter does not take the currents either.
             if est.any_saturated() || s.t_s < self.estimate_feedback_from_s {
                 nav.skip_currents();
-            } else {
+            } else if s.t_s + 1e-9 >= nav.next_currents_s {
                 let fit = self.plane.coefficients(meas);
                 nav.fuse_currents(fit, &self.plane_covariance, scene, self.hub_centroid_z_m);
+                nav.next_currents_s = s.t_s + nav.current_period_s();
             }
             if let Some(n) = s.nav.as_mut() {
                 n.ekf_currents_fused = nav.sample.ekf_currents_fused;

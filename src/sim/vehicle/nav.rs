@@ -73,6 +73,8 @@ pub(crate) struct Nav {
     gravity_m_s2: f64,
     /// When the GNSS outage ends, s.
     pub(crate) gnss_outage_until_s: f64,
+    /// When the current-based measurement may be fused next, s.
+    pub(crate) next_currents_s: f64,
     pub(crate) sample: NavSample,
 }
 
@@ -127,6 +129,7 @@ impl Nav {
             prev_velocity: None,
             gravity_m_s2,
             gnss_outage_until_s: f64::INFINITY,
+            next_currents_s: 0.0,
             sample: NavSample {
                 ekf_on,
                 ..Default::default()
@@ -270,6 +273,13 @@ impl Nav {
         let elevation = scene.elevation_m(est[0] as Real, est[1] as Real);
         self.sample.ekf_currents_fused =
             e.update_currents(fit, unit_covariance, elevation, hub_centroid_z_m);
+    }
+
+    /// The filter's interval between two fusions of the currents, s.
+    pub(crate) fn current_period_s(&self) -> f64 {
+        self.ekf
+            .as_ref()
+            .map_or(f64::INFINITY, |e| e.spec().current_period_s)
     }
 
     /// Marks the current-based measurement as not fused (out of ground effect or saturated).

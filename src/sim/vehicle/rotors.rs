@@ -88,6 +88,22 @@ pub(crate) struct Rotor {
     pub(crate) current_dropout: bool,
 }
 
+/// How one actuate drives the rotors.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Drive<'a> {
+    /// The motors towards their references, in the air given (none: no drag).
+    Motors(Option<&'a Air<'a>>),
+    /// Thrusts applied directly, motors, reaction torques and drag bypassed (open-loop checks).
+    Prescribed(&'a [f64]),
+}
+
+impl<'a> Drive<'a> {
+    /// Prescribed thrusts when there are, else the motors in `air`.
+    pub(crate) fn of(prescribed: Option<&'a [f64]>, air: Option<&'a Air<'a>>) -> Self {
+        prescribed.map_or(Drive::Motors(air), Drive::Prescribed)
+    }
+}
+
 /// The air a vehicle's rotors and body fly in, for one actuate.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Air<'a> {
@@ -271,13 +287,16 @@ impl Rotors {
         &mut self,
         bodies: &RigidBodySet,
         samples: &mut [RotorSample],
-        prescribed: Option<&[f64]>,
-        air: Option<&Air>,
+        drive: Drive,
         t_s: f64,
         dt_s: f64,
         vehicle: &str,
     ) -> Result<()> {
-        if let Some(f) = prescribed {
+        let air = match drive {
+            Drive::Motors(air) => air,
+            Drive::Prescribed(_) => None,
+        };
+        if let Drive::Prescribed(f) = drive {
             for (i, s) in samples.iter_mut().enumerate() {
                 s.thrust_n = f.get(i).copied().unwrap_or(0.0);
             }
