@@ -2,8 +2,12 @@
 //! whole world. Figures in vehicle-steps per second = iterations/s × vehicles.
 //!
 //! - `bench_2dof/full_step`: paper 000's bench (bench_hover_pitch, estimator on);
-//! - `quadrotor/full_step`: one quadrotor over a pad (quad_hover_pad);
-//! - `fleet/quad_N`: N quadrotors hovering 3 m apart (noise and estimator on), one thread;
+//! - `quadrotor/full_step`: one quadrotor over a pad (quad_hover_pad), ground effect over each
+//!   rotor's disc (7 rays); `quadrotor/disc_rays_1`: the same with the centre rays only;
+//! - `quadrotor_wind_ekf/full_step`: the patrol in wind and turbulence on IMU, barometer,
+//!   rangefinder and GNSS through the EKF (quad_patrol_wind);
+//! - `fleet/quad_N`: N quadrotors hovering 3 m apart (noise and estimator on, wakes between
+//!   vehicles evaluated), one thread; `fleet_no_wakes/quad_64`: the same without the wakes;
 //! - `fleet_threads/quad_256`: the same with the per-vehicle stages on both cores;
 //! - `copies/quad_N`: N independent one-quadrotor worlds stepped together on rayon (the design
 //!   of the Python package's `BatchSim`).
@@ -20,6 +24,10 @@ fn root() -> &'static Path {
 }
 
 fn fleet(n: u32) -> World {
+    fleet_with(n, true)
+}
+
+fn fleet_with(n: u32, downwash: bool) -> World {
     let mut quad = VehicleSpec::new("quad", "models/quadrotor.urdf");
     quad.count = Some(n);
     quad.grid = Some(Grid::default_for(n));
@@ -29,6 +37,7 @@ fn fleet(n: u32) -> World {
     quad.estimator.ceiling_m = 0.45;
     let mut spec = WorldSpec::new(1000.0).with_vehicle(quad);
     spec.ground.half_extent_m = 60.0;
+    spec.downwash = downwash;
     World::from_spec(spec, root()).expect("fleet world")
 }
 
@@ -41,24 +50,41 @@ fn warm(sim: &mut Simulation) {
 fn steps(c: &mut Criterion) {
     // The quadrotor charges through the regulated chain; its pack is made large enough that
     // the millions of steps criterion takes never empty it (the same code path).
-    for (group, world, extra) in [
-        ("bench_2dof", "worlds/bench_hover_pitch.toml", None),
+    let big_pack = ("vehicle.quad.battery.capacity_ah", "1e6");
+    for (group, name, world, extra) in [
+        (
+            "bench_2dof",
+            "full_step",
+            "worlds/bench_hover_pitch.toml",
+            vec![],
+        ),
         (
             "quadrotor",
+            "full_step",
             "worlds/quad_hover_pad.toml",
-            Some(("vehicle.quad.battery.capacity_ah", "1e6")),
+            vec![big_pack],
+        ),
+        (
+            "quadrotor",
+            "disc_rays_1",
+            "worlds/quad_hover_pad.toml",
+            vec![big_pack, ("vehicle.quad.aero.disc_rays", "1")],
+        ),
+        (
+            "quadrotor_wind_ekf",
+            "full_step",
+            "worlds/quad_patrol_wind.toml",
+            vec![big_pack],
         ),
     ] {
         let mut overrides = vec![("duration_s".to_string(), "1000.0".to_string())];
-        overrides.extend(extra.map(|(k, v)| (k.to_string(), v.to_string())));
+        overrides.extend(extra.iter().map(|(k, v)| (k.to_string(), v.to_string())));
         let w = World::load_with_overrides(&root().join(world), &overrides).expect("world");
         let mut sim = Simulation::new(&w).expect("simulation");
         warm(&mut sim);
         let mut g = c.benchmark_group(group);
         g.throughput(Throughput::Elements(1));
-        g.bench_function("full_step", |b| {
-            b.iter(|| black_box(sim.step()).expect("step"))
-        });
+        g.bench_function(name, |b| b.iter(|| black_box(sim.step()).expect("step")));
         g.finish();
     }
     let mut g = c.benchmark_group("fleet");
@@ -70,6 +96,14 @@ fn steps(c: &mut Criterion) {
             b.iter(|| black_box(sim.step()).expect("step"))
         });
     }
+    g.finish();
+    let mut g = c.benchmark_group("fleet_no_wakes");
+    let mut sim = Simulation::new(&fleet_with(64, false)).expect("simulation");
+    warm(&mut sim);
+    g.throughput(Throughput::Elements(64));
+    g.bench_function("quad_64", |b| {
+        b.iter(|| black_box(sim.step()).expect("step"))
+    });
     g.finish();
     let mut g = c.benchmark_group("fleet_threads");
     let n = 256;

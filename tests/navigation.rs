@@ -182,3 +182,125 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
         "it still holds its height"
     );
 }
+
+#[test]
+fn a_stopped_rotor_crashes_the_quadrotor_and_the_run_records_it() {
+    let w = world(
+        "start = { position_m = [0.0, 0.0, 1.0] }\n[[vehicle.fault]]\nt_s = 2.0\nkind = \"rotor_stop\"\nrotor = \"rotor3\"\n",
+        6.0,
+    );
+    let opts = dronecoil::io::run::RunOptions::default();
+    let out = dronecoil::io::run::run(&w, &opts).expect("a run");
+    assert!(out.error.is_none(), "the run goes on: {:?}", out.error);
+    let m = common::multirotor_metrics(&out, "quad");
+    let f = &m.faults[0];
+    assert!(f.applied && f.crashed && !f.within_bound, "{f:?}");
+    assert!(f.max_deviation_m > 0.5);
+    assert!(
+        out.metrics
+            .collisions
+            .iter()
+            .any(|c| c.a == "quad" && c.b == "ground" && c.t_s > 2.0)
+    );
+}
+
+#[test]
+fn during_a_gnss_outage_the_filter_knows_it_drifts_and_takes_the_fixes_back() {
+    let w = world(
+        &format!(
+            "start = {{ position_m = [0.0, 0.0, 2.0] }}\n[vehicle.control]\nfeedback = \"ekf\"\n{SENSORS}[[vehicle.fault]]\nt_s = 5.0\nkind = \"gnss_outage\"\nduration_s = 10.0\n[[vehicle.fault]]\nt_s = 5.0\nkind = \"gyro_bias\"\nrate_rad_s = [0.0, 0.0, 0.02]\n"
+        ),
+        25.0,
+    );
+    let mut sim = Simulation::new(&w).expect("built");
+    let (mut std_before, mut std_during, mut err_after) = (0.0, 0.0f64, 0.0f64);
+    while sim.time_s() < 25.0 {
+        sim.step().expect("steps");
+        let s = common::multirotor(&sim, "quad");
+        let nav = s.nav.expect("navigation");
+        let t = sim.time_s();
+        let horizontal = nav.ekf_position_std_m[0].hypot(nav.ekf_position_std_m[1]);
+        if (4.9..5.0).contains(&t) {
+            std_before = horizontal;
+            assert!(!nav.gnss_outage);
+        }
+        if (14.9..15.0).contains(&t) {
+            std_during = horizontal;
+            assert!(nav.gnss_outage);
+        }
+        if t > 20.0 {
+            assert!(!nav.gnss_outage);
+            let e = (nav.ekf_position_m[0] - s.position_m[0])
+                .hypot(nav.ekf_position_m[1] - s.position_m[1]);
+            err_after = err_after.max(e);
+        }
+    }
+    // Ten seconds on the IMU alone (and a yaw-rate bias it has to learn): its horizontal
+    // uncertainty grows, and with the fixes back its error is a GNSS one again.
+    assert!(
+        std_during > 3.0 * std_before,
+        "σ {std_before:.4} m before, {std_during:.4} m at the end of the outage"
+    );
+    assert!(
+        err_after < 0.05,
+        "horizontal error {err_after:.3} m after the outage"
+    );
+    // Flown on the filter, the vehicle drifts with it during the outage (metres, on an IMU of
+    // this class over ten seconds); the report says how far.
+    let q = sim
+        .vehicle("quad")
+        .and_then(|v| v.as_multirotor())
+        .expect("quad");
+    for r in q.fault_reports(|_| false) {
+        assert!(
+            r.applied && r.max_deviation_m.is_finite() && r.max_deviation_m > 0.01,
+            "{r:?}"
+        );
+        eprintln!(
+            "{:?}: {:.3} m from the setpoint at most",
+            r.kind, r.max_deviation_m
+        );
+    }
+}
+
+#[test]
+fn a_biased_current_sensor_is_no_longer_fused() {
+    let w = world(
+        &format!(
+            "start = {{ position_m = [0.0, 0.0, 0.17] }}\n[vehicle.sensor]\nnoise_std_a = 0.1\n[vehicle.estimator]\nenabled = true\nceiling_m = 0.45\n[vehicle.ekf]\nenabled = true\ncurrents = true\n{SENSORS}[[vehicle.fault]]\nt_s = 8.0\nkind = \"current_bias\"\nrotor = \"rotor1\"\nbias_a = 0.5\n"
+        ),
+        16.0,
+    );
+    let mut sim = Simulation::new(&w).expect("built");
+    let counts = |sim: &Simulation| {
+        let e = sim
+            .vehicle("quad")
+            .and_then(|v| v.as_multirotor())
+            .and_then(|q| q.ekf())
+            .expect("a filter");
+        (e.accepted[3], e.rejected[3])
+    };
+    let mut at_fault = (0, 0);
+    let mut flagged = false;
+    while sim.time_s() < 16.0 {
+        sim.step().expect("steps");
+        if (sim.time_s() - 8.0).abs() < 1e-9 {
+            at_fault = counts(&sim);
+        }
+        let s = common::multirotor(&sim, "quad");
+        let nav = s.nav.expect("navigation");
+        if sim.time_s() > 8.5 {
+            flagged |= nav.ekf_untrusted & 8 != 0 || s.rotors[0].est_saturated;
+        }
+    }
+    let end = counts(&sim);
+    let (accepted, rejected) = (end.0 - at_fault.0, end.1 - at_fault.1);
+    // Fused before the fault (from 5 s, every 0.2 s); a 0.5 A bias on a 4.4 A hover current
+    // reads as rotor 1 centimetres higher than the others: the filter refuses the fit.
+    assert!(at_fault.0 >= 5, "fused before the fault: {at_fault:?}");
+    assert!(flagged, "the biased sensor is flagged");
+    assert!(
+        accepted * 4 <= rejected,
+        "after the fault: {accepted} fused, {rejected} refused"
+    );
+}

@@ -57,6 +57,13 @@ pub struct MultirotorMetrics {
     /// Whether the last lap gained more energy than it spent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub energy_positive_laps: Option<bool>,
+    /// RMS of gap − target over the pads, over every completed lap, m (the laps' `gap_rmse_m`
+    /// pooled: one number for a sweep's table).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laps_gap_rmse_m: Option<f64>,
+    /// Mean energy received per completed lap, J.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub laps_energy_received_mean_j: Option<f64>,
     /// The navigation filter against the truth over the steady windows, when it runs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ekf: Option<EkfMetrics>,
@@ -413,7 +420,21 @@ impl MultirotorAccumulator {
                     .is_some_and(|c| c.usable_ah.is_some())
             })
             .map(|l| l.discharged_ah <= 0.0);
+        let done: Vec<(&LapAcc, &LapMetrics)> = self
+            .laps
+            .iter()
+            .zip(&laps)
+            .filter(|(_, m)| m.completed)
+            .collect();
+        let n_pad: u64 = done.iter().map(|(a, _)| a.n_pad).sum();
+        let laps_gap_rmse_m = (n_pad > 0)
+            .then(|| (done.iter().map(|(a, _)| a.gap_sq).sum::<f64>() / n_pad as f64).sqrt());
+        let laps_energy_received_mean_j = (!done.is_empty()).then(|| {
+            done.iter().map(|(_, m)| m.energy_received_j).sum::<f64>() / done.len() as f64
+        });
         MultirotorMetrics {
+            laps_gap_rmse_m,
+            laps_energy_received_mean_j,
             position_track_rmse_m: self.pos.rms(),
             position_track_max_m: self.pos.max_abs(),
             z_track_rmse_m: self.z.rms(),
