@@ -28,7 +28,13 @@ fn series(title: String, entities: impl IntoIterator<Item = String>) -> Containe
 }
 
 /// One vehicle's tab.
-fn vehicle_tab(name: &str, has_link: bool, multirotor: bool, charger: bool) -> ContainerLike {
+fn vehicle_tab(
+    name: &str,
+    has_link: bool,
+    multirotor: bool,
+    charger: bool,
+    nav: bool,
+) -> ContainerLike {
     let s = format!("signals/{name}");
     let e = |k: &str| format!("{s}/{k}");
     let mut attitude = vec![e("pitch_rad")];
@@ -59,6 +65,13 @@ fn vehicle_tab(name: &str, has_link: bool, multirotor: bool, charger: bool) -> C
             [e("battery_current_a")],
         ));
         energy.push(series("position error [m]".into(), [e("position_error_m")]));
+        energy.push(series("wind at the vehicle [m/s]".into(), [e("wind_m_s")]));
+    }
+    if nav {
+        energy.push(series(
+            "height: truth, filter, sensors [m]".into(),
+            [e("nav_z_m")],
+        ));
     }
     if has_link {
         energy.push(series("coupling k".into(), [e("coupling_k")]));
@@ -127,6 +140,7 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
             v.link().is_some(),
             v.as_multirotor().is_some(),
             v.link().is_some_and(|l| l.chain.is_some()),
+            v.as_multirotor().is_some_and(|q| q.sample().nav.is_some()),
         ));
     }
     let world = Spatial3DView::new("world")

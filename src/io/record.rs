@@ -15,7 +15,9 @@
 //!   `world/<vehicle>/route` — one lap of a multirotor's reference; `world/<vehicle>/trail` —
 //!   where a multirotor flew in the last [`TRAIL_S`];
 //! - time series under `signals/<vehicle>/`, one plot each with named lines: `z_m` (z, z_ref,
-//!   z_est), `pitch_rad`, `roll_rad` (multirotor), `position_error_m` (multirotor), and per
+//!   z_est), `pitch_rad`, `roll_rad` (multirotor), `position_error_m`, `wind_m_s` (x, y, z and
+//!   the wakes' downwash, negative down) and, with navigation sensors, `nav_z_m` (truth,
+//!   filter, barometer, GNSS) (multirotor), and per
 //!   quantity one line per rotor: `current_a` (true and measured), `thrust_n`, `ge_factor`,
 //!   `rotor_height_m`, `omega_rad_s`; with a receiver `coupling_k`, `efficiency`, `power_w`;
 //!   with a battery `soc`, `battery_current_a`, `power_draw_w`; on a regulated link
@@ -252,6 +254,18 @@ fn log_vehicle_static(
     if let Some(q) = v.as_multirotor() {
         series.push(("roll_rad", with_est(&["roll", "roll_est"])));
         series.push(("position_error_m", vec!["x".into(), "y".into(), "z".into()]));
+        series.push((
+            "wind_m_s",
+            ["x", "y", "z", "downwash"].map(String::from).to_vec(),
+        ));
+        if q.sample().nav.is_some() {
+            series.push((
+                "nav_z_m",
+                ["z", "filter", "barometer", "GNSS"]
+                    .map(String::from)
+                    .to_vec(),
+            ));
+        }
         series.push(("power_draw_w", vec!["power drawn".into()]));
         if q.battery().is_some() {
             series.push(("soc", vec!["state of charge".into()]));
@@ -751,6 +765,22 @@ fn log_vehicle(
             )?;
             let err = [0, 1, 2].map(|i| s.position_m[i] - s.position_ref_m[i]);
             rec.log(sig("position_error_m"), &rerun::Scalars::new(err))?;
+            let w = s.wind_m_s;
+            rec.log(
+                sig("wind_m_s"),
+                &rerun::Scalars::new([w[0], w[1], w[2], -s.downwash_m_s]),
+            )?;
+            if let Some(n) = &s.nav {
+                rec.log(
+                    sig("nav_z_m"),
+                    &rerun::Scalars::new([
+                        s.position_m[2],
+                        n.ekf_position_m[2],
+                        n.baro_m,
+                        n.gnss_m[2],
+                    ]),
+                )?;
+            }
             if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
                 rec.log(sig("soc"), &rerun::Scalars::single(s.soc))?;
                 rec.log(
