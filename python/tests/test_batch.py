@@ -80,13 +80,18 @@ def test_packed_copies_share_one_world_and_match_independent_ones(world):
         obs = packed.step(np.repeat(a, 4, axis=0))
         ref = alone.step(a)
     cols = packed.columns
-    local = [j for j, c in enumerate(cols) if c not in ("x_m", "y_m", "x_ref_m", "y_ref_m")]
-    # The same seed: the same copy, wherever it stands in the packed world.
+    world_xy = ("x_m", "y_m", "x_ref_m", "y_ref_m", "gnss_x_m", "gnss_y_m", "ekf_x_m", "ekf_y_m")
+    local = [j for j, c in enumerate(cols) if c not in world_xy and not c.startswith("ekf_")]
+    filt = [j for j, c in enumerate(cols) if c.startswith("ekf_") and c not in world_xy]
+    # The same seed: the same copy, wherever it stands in the packed world — bit for bit, but for
+    # the navigation filter, which works in world coordinates (its rounding 6.5 m out differs).
     assert np.array_equal(obs[0, local], obs[1, local])
+    assert filt and np.allclose(obs[0, filt], obs[1, filt], rtol=1e-6, atol=1e-6)
     meas = cols.index("rotor1_current_meas_a")
     assert obs[3, meas] != obs[0, meas]
     # Against the copy alone in its world: the same up to rapier's f32 positions 6.5 m out.
     assert np.allclose(obs[0, local], ref[0, local], rtol=1e-3, atol=1e-5)
+    assert np.allclose(obs[0, filt], ref[0, filt], rtol=1e-3, atol=1e-5)
     offsets = packed.offsets_m()
     x = cols.index("x_m")
     assert np.allclose(obs[:, x] - offsets[:, 0], ref[0, x], atol=1e-5)

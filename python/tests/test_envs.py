@@ -54,7 +54,7 @@ def test_an_episode_terminates_on_a_crash():
 def test_the_vector_env_steps_and_resets_its_copies():
     env = PadHoverVectorEnv(num_envs=4, max_episode_steps=20)
     obs, _ = env.reset(seed=0)
-    assert obs.shape == (4, 14)
+    assert obs.shape == (4, 19)
     actions = np.zeros((4, 4), dtype=np.float32)
     ends = np.zeros(4, dtype=int)
     resets = np.zeros(4, dtype=int)

@@ -54,7 +54,9 @@ pub struct EkfSpec {
     #[serde(default)]
     pub currents: bool,
     /// 1σ of one rotor's current-based height, m (the plane fit turns it into the covariance of
-    /// height, roll and pitch).
+    /// height, roll and pitch). Default 2 mm: the quadrotor's noise study (README § Flight in
+    /// wind) gives 0.95 mm a rotor at 0.1 A of current noise (9.5 mm per ampere), doubled for
+    /// the correlation of the RLS output between two fusions.
     #[serde(default = "d_current_std")]
     pub current_height_std_m: f64,
     /// An error of the current-based roll and pitch beyond the heights' noise (the rotors'
@@ -85,7 +87,7 @@ fn d_true() -> bool {
     true
 }
 fn d_current_std() -> f64 {
-    0.005
+    0.002
 }
 fn d_current_period() -> f64 {
     0.2

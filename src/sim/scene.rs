@@ -36,8 +36,60 @@ pub(crate) struct StaticShape {
     shape: SharedShape,
     pose: Pose,
     aabb: Aabb,
+    /// A closed form of the shape's ray cast, when it has one.
+    fast: FastCast,
+}
+
+/// Ray casts in closed form for the shapes the scene is made of.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum FastCast {
     /// An unrotated box: its AABB is the shape, and the AABB's ray cast is exact.
-    aabb_exact: bool,
+    Aabb,
+    /// A cylinder standing along world z (a pad's housing): `centre`, radius, half-height.
+    ZCylinder([Real; 3], Real, Real),
+    /// parry's general ray cast.
+    General,
+}
+
+/// Time of impact of `ray` on a solid cylinder standing along z (centre `c`, radius `r`,
+/// half-height `hh`) within `max_toi` (0 when the origin is inside): the caps, then the side.
+fn cast_z_cylinder(ray: &Ray, c: [Real; 3], r: Real, hh: Real, max_toi: Real) -> Option<Real> {
+    let (o, d) = (ray.origin, ray.dir);
+    let (ox, oy) = (o.x - c[0], o.y - c[1]);
+    let (z0, z1) = (c[2] - hh, c[2] + hh);
+    let r2 = r * r;
+    if ox * ox + oy * oy <= r2 && o.z >= z0 && o.z <= z1 {
+        return Some(0.0);
+    }
+    let mut best: Option<Real> = None;
+    let mut keep = |t: Real| {
+        if t >= 0.0 && t <= max_toi && best.is_none_or(|b| t < b) {
+            best = Some(t);
+        }
+    };
+    if d.z != 0.0 {
+        for z in [z0, z1] {
+            let t = (z - o.z) / d.z;
+            let (x, y) = (ox + t * d.x, oy + t * d.y);
+            if x * x + y * y <= r2 {
+                keep(t);
+            }
+        }
+    }
+    let a = d.x * d.x + d.y * d.y;
+    if a > 0.0 {
+        let b = ox * d.x + oy * d.y;
+        let cc = ox * ox + oy * oy - r2;
+        let disc = b * b - a * cc;
+        if disc >= 0.0 {
+            let t = (-b - disc.sqrt()) / a;
+            let z = o.z + t * d.z;
+            if z >= z0 && z <= z1 {
+                keep(t);
+            }
+        }
+    }
+    best
 }
 
 /// The static scene.
@@ -224,13 +276,23 @@ impl Scene {
         );
         let aabb = shape.compute_aabb(&pose);
         self.bins = None;
-        let aabb_exact = shape.as_cuboid().is_some() && pose.rotation == Rotation::IDENTITY;
+        let fast = if shape.as_cuboid().is_some() && pose.rotation == Rotation::IDENTITY {
+            FastCast::Aabb
+        } else if let Some(cyl) = shape.as_cylinder()
+            && (pose.rotation * Vector::Y).z.abs() > 1.0 - 1e-6
+        {
+            // parry's cylinder stands along its local y; turned onto world z.
+            let t = pose.translation;
+            FastCast::ZCylinder([t.x, t.y, t.z], cyl.radius, cyl.half_height)
+        } else {
+            FastCast::General
+        };
         self.shapes.push(StaticShape {
             name,
             shape,
             pose,
             aabb,
-            aabb_exact,
+            fast,
         });
     }
 
@@ -244,12 +306,12 @@ impl Scene {
             let Some(toi_box) = s.aabb.cast_local_ray(&ray, best, true) else {
                 return;
             };
-            if s.aabb_exact {
-                best = toi_box;
-                hit = true;
-                return;
-            }
-            if let Some(toi) = s.shape.cast_ray(&s.pose, &ray, best, true)
+            let toi = match s.fast {
+                FastCast::Aabb => Some(toi_box),
+                FastCast::ZCylinder(c, r, hh) => cast_z_cylinder(&ray, c, r, hh, best),
+                FastCast::General => s.shape.cast_ray(&s.pose, &ray, best, true),
+            };
+            if let Some(toi) = toi
                 && toi <= best
             {
                 best = toi;
@@ -324,6 +386,88 @@ mod tests {
     use super::*;
     use crate::config::world::{StaticBoxSpec, WorldSpec};
     use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn upright_cylinders_cast_in_closed_form_exactly() {
+        // The oracle: march along the ray to the first point inside the cylinder (0.25 mm
+        // steps), then bisect to 1e-7 m. parry 0.31's cast of a cylinder (GJK) differs from it by
+        // up to 2.4 cm here, stopping short of the shape near its rim: the closed form is also
+        // the more exact one.
+        let (c, r, hh) = ([0.3, -0.2, 0.5], 0.2, 0.015);
+        let inside = |p: Vector| {
+            (p.x - c[0]).powi(2) + (p.y - c[1]).powi(2) <= r * r && (p.z - c[2]).abs() <= hh
+        };
+        let cyl = SharedShape::cylinder(hh, r);
+        let rot =
+            rapier3d::na::UnitQuaternion::from_euler_angles(std::f64::consts::FRAC_PI_2, 0.0, 0.0);
+        let (axis, angle) = rot.axis_angle().expect("a rotation");
+        let pose = Pose::new(
+            Vector::new(c[0], c[1], c[2]),
+            Vector::new(
+                (axis.x * angle) as Real,
+                (axis.y * angle) as Real,
+                (axis.z * angle) as Real,
+            ),
+        );
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut hits, mut sides) = (0, 0);
+        let mut worst_parry: Real = 0.0;
+        for _ in 0..4_000 {
+            let origin = Vector::new(
+                rng.random_range(-0.1..0.7),
+                rng.random_range(-0.6..0.2),
+                rng.random_range(0.45..0.9),
+            );
+            let dir = Vector::new(
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-1.0..-0.2),
+            )
+            .normalize();
+            let ray = Ray::new(origin, dir);
+            let fast = cast_z_cylinder(&ray, c, r, hh, 1.0);
+            let step = 2.5e-4;
+            let first = (0..4000)
+                .map(|k| k as Real * step)
+                .find(|t| inside(origin + dir * *t));
+            match (first, fast) {
+                (Some(t1), Some(t)) => {
+                    let (mut lo, mut hi) = ((t1 - step).max(0.0), t1);
+                    if t1 == 0.0 {
+                        lo = 0.0;
+                    }
+                    while hi - lo > 1e-7 {
+                        let mid = 0.5 * (lo + hi);
+                        if inside(origin + dir * mid) {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    assert!(
+                        (t - hi).abs() < 2e-6,
+                        "{origin:?} {dir:?}: {t} against {hi}"
+                    );
+                    if let Some(parry) = cyl.cast_ray(&pose, &ray, 1.0, true) {
+                        worst_parry = worst_parry.max((parry - t).abs());
+                    }
+                    hits += 1;
+                    let p = origin + dir * t;
+                    sides += usize::from((p.z - c[2]).abs() < hh - 1e-4);
+                }
+                (None, None) => {}
+                // A graze the march stepped over: the hit must lie on the surface.
+                (None, Some(t)) => {
+                    let p = origin + dir * t;
+                    let rr = ((p.x - c[0]).powi(2) + (p.y - c[1]).powi(2)).sqrt();
+                    assert!(rr <= r + 1e-5 && (p.z - c[2]).abs() <= hh + 1e-5);
+                }
+                (Some(t1), None) => panic!("{origin:?} {dir:?}: missed a hit at {t1}"),
+            }
+        }
+        assert!(hits > 200 && sides > 5, "{hits} hits, {sides} on the side");
+        eprintln!("largest difference from parry's cast: {worst_parry:.2e} m");
+    }
 
     #[test]
     fn binned_rays_hit_what_a_scan_of_every_shape_hits() {

@@ -11,13 +11,13 @@ steps per environment step).
 (``omega_hover`` = the free-air hover speed, 521 rad/s; ``action_span`` = 0.15). The motors
 follow their references through the ESC and motor models, so the thrust lags the command.
 
-**Observation** — ``Box(-inf, inf, (15,), float32)``, what an onboard computer has:
-``roll, pitch`` (rad: an attitude estimator's output, taken from the truth), the body rates
-``p, q, r`` (rad/s: a gyro, noise-free), the body-frame specific force ``f_x, f_y, f_z`` (m/s²:
-a delta-velocity accelerometer over the control period), each rotor's height above the surface
-from its motor current (m: paper 000's estimator, noisy), the plane-fit height of the hub
-centroid (m) and the power the receiver delivers (W / 100). No position or velocity: without a
-navigation filter (GNSS, an EKF) an onboard computer does not have them.
+**Observation** — ``Box(-inf, inf, (19,), float32)``, what an onboard computer has:
+``roll, pitch`` (rad: the navigation filter's, an EKF over the vehicle's IMU, barometer and
+RTK GNSS), the body rates ``p, q, r`` (rad/s: the IMU's gyro, with its noise and bias) and the
+specific force ``f_x, f_y, f_z`` (m/s²: its accelerometer), each rotor's height above the
+surface from its motor current (m: paper 000's estimator, noisy), the plane-fit height of the
+hub centroid (m), the power the receiver delivers (W / 100), and the filter's ``x, y`` (m, the
+pad's axis at 0) and ``v_x, v_y, v_z`` (m/s).
 
 **Reward** per step: ``1 − min((e_gap / 0.02 m)², 4) + 0.5 · min(P / 100 W, 1)
 − 0.02 · mean(a²)``, with ``e_gap`` the true coil gap's error from 0.1 m and ``P`` the power
@@ -47,23 +47,28 @@ from .. import BatchSim, World, shipped_world
 
 #: The observation's columns (BatchSim names), in order.
 OBS_COLUMNS = (
-    "roll_rad",
-    "pitch_rad",
-    "p_rad_s",
-    "q_rad_s",
-    "r_rad_s",
-    "f_body_x_m_s2",
-    "f_body_y_m_s2",
-    "f_body_z_m_s2",
+    "ekf_roll_rad",
+    "ekf_pitch_rad",
+    "imu_p_rad_s",
+    "imu_q_rad_s",
+    "imu_r_rad_s",
+    "imu_fx_m_s2",
+    "imu_fy_m_s2",
+    "imu_fz_m_s2",
     "rotor1_height_est_m",
     "rotor2_height_est_m",
     "rotor3_height_est_m",
     "rotor4_height_est_m",
     "z_est_m",
     "p_received_w",
+    "ekf_x_m",
+    "ekf_y_m",
+    "ekf_vx_m_s",
+    "ekf_vy_m_s",
+    "ekf_vz_m_s",
 )
 #: Truth used by the reward and the termination (not observed).
-TRUTH_COLUMNS = ("gap_m", "p_battery_in_w", "x_m", "y_m")
+TRUTH_COLUMNS = ("gap_m", "p_battery_in_w", "x_m", "y_m", "roll_rad", "pitch_rad")
 _COLUMNS = OBS_COLUMNS + TRUTH_COLUMNS
 _P_SCALE_W = 100.0
 #: Physics steps an episode's vehicle flies on its own hover controller before the agent takes
@@ -90,7 +95,7 @@ def _outcome(ops: _Ops, raw, k: int, target_gap_m: float, a_sq_mean, crashed, fa
     """Reward and termination from the truth columns (index ``k`` on) of an observation row or
     of the ``(n, m)`` observation's columns."""
     gap, p_batt, x, y = raw[k], raw[k + 1], raw[k + 2], raw[k + 3]
-    roll, pitch = raw[0], raw[1]
+    roll, pitch = raw[k + 4], raw[k + 5]
     e_gap = gap - target_gap_m
     reward = (
         1.0
