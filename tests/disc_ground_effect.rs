@@ -8,6 +8,13 @@ use dronecoil::World;
 use dronecoil::sim::Simulation;
 
 fn crossing(disc_rays: u32) -> (Vec<f64>, Vec<f64>) {
+    let (x, f, _) = crossing_with(disc_rays, "");
+    (x, f)
+}
+
+/// The crossing with `extra` in the vehicle's entry; also the body's x and the rangefinder's
+/// validity at each step.
+fn crossing_with(disc_rays: u32, extra: &str) -> (Vec<f64>, Vec<f64>, Vec<(f64, bool)>) {
     let src = format!(
         r#"duration_s = 14.0
 [ground]
@@ -22,6 +29,7 @@ model = "../models/quadrotor.urdf"
 [vehicle.aero]
 cutoff_height_m = 1.0
 disc_rays = {disc_rays}
+{extra}
 [vehicle.trajectory]
 start_hold_s = 2.0
 waypoints = [
@@ -33,14 +41,36 @@ waypoints = [
     let world = World::from_source(&common::root().join("worlds").join("edge.toml"), &src)
         .expect("a valid world");
     let mut sim = Simulation::new(&world).expect("built");
-    let (mut x, mut f) = (Vec::new(), Vec::new());
+    let (mut x, mut f, mut range) = (Vec::new(), Vec::new(), Vec::new());
     while sim.time_s() < 14.0 {
         sim.step().expect("steps");
-        let r = &common::multirotor(&sim, "quad").rotors[0];
+        let s = common::multirotor(&sim, "quad");
+        let r = &s.rotors[0];
         x.push(r.hub_world_m[0]);
         f.push(r.ge_factor);
+        if let Some(n) = s.nav {
+            range.push((s.position_m[0], n.range_valid));
+        }
     }
-    (x, f)
+    (x, f, range)
+}
+
+#[test]
+fn the_rangefinder_drops_out_where_its_field_of_view_straddles_the_edge() {
+    let (_, _, range) = crossing_with(7, "[vehicle.sensors.range]");
+    // Its 27° cone from 0.16 m spans ±3.8 cm of the ground; the readings (20 ms late) are
+    // valid away from the edge and missing over it.
+    let valid_far = range
+        .iter()
+        .filter(|(x, _)| x.abs() > 0.2 && *x > -0.9 && *x < 0.9)
+        .all(|(_, ok)| *ok);
+    let dropped_at_edge = range.iter().any(|(x, ok)| x.abs() < 0.03 && !ok);
+    let dropped_far = range
+        .iter()
+        .any(|(x, ok)| x.abs() > 0.1 && *x > -0.9 && !ok);
+    assert!(valid_far, "valid readings away from the edge");
+    assert!(dropped_at_edge, "a dropout over the edge");
+    assert!(!dropped_far, "no dropout 10 cm and more from the edge");
 }
 
 #[test]

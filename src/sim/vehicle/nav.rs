@@ -52,8 +52,8 @@ pub struct NavSample {
     /// 1σ of the filter's position, m.
     pub ekf_position_std_m: [f64; 3],
     /// Normalised estimation error squared of position, velocity and attitude (9 states;
-    /// against the truth, which the filter never sees); −1 when its covariance block is
-    /// singular.
+    /// against the truth, which the filter never sees), evaluated every 10 ms and held between;
+    /// −1 when its covariance block is singular.
     pub ekf_nees: f64,
     /// Bit k set: the filter refused the last 10 updates of source k (0 baro, 1 GNSS, 2 range,
     /// 3 currents) — a source it no longer trusts.
@@ -75,8 +75,13 @@ pub(crate) struct Nav {
     pub(crate) gnss_outage_until_s: f64,
     /// When the current-based measurement may be fused next, s.
     pub(crate) next_currents_s: f64,
+    /// When the NEES is evaluated next, s.
+    next_nees_s: f64,
     pub(crate) sample: NavSample,
 }
+
+/// Period of the NEES's evaluation, s.
+const NEES_EVERY_S: f64 = 0.01;
 
 /// Refusals in a row after which a source is reported untrusted.
 const UNTRUSTED_AFTER: u32 = 10;
@@ -130,6 +135,7 @@ impl Nav {
             gravity_m_s2,
             gnss_outage_until_s: f64::INFINITY,
             next_currents_s: 0.0,
+            next_nees_s: 0.0,
             sample: NavSample {
                 ekf_on,
                 ..Default::default()
@@ -242,13 +248,17 @@ impl Nav {
             s.ekf_accel_bias_m_s2 = st.accel_bias_m_s2;
             let var = e.variances();
             s.ekf_position_std_m = [var[0].sqrt(), var[1].sqrt(), var[2].sqrt()];
-            let truth = UnitQuaternion::from_quaternion(Quaternion::new(
-                rot.w as f64,
-                rot.x as f64,
-                rot.y as f64,
-                rot.z as f64,
-            ));
-            s.ekf_nees = e.nees_9(p, v, truth).unwrap_or(-1.0);
+            // The NEES (a 9 × 9 inverse) at 100 Hz: a diagnostic, not worth a microsecond a step.
+            if t_s + 1e-9 >= self.next_nees_s {
+                self.next_nees_s = t_s + NEES_EVERY_S;
+                let truth = UnitQuaternion::from_quaternion(Quaternion::new(
+                    rot.w as f64,
+                    rot.x as f64,
+                    rot.y as f64,
+                    rot.z as f64,
+                ));
+                s.ekf_nees = e.nees_9(p, v, truth).unwrap_or(-1.0);
+            }
             s.ekf_untrusted = 0;
             for k in 0..4 {
                 if e.rejected_run[k] >= UNTRUSTED_AFTER {
