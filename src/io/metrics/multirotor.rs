@@ -66,7 +66,7 @@ pub struct MultirotorMetrics {
     pub laps_energy_received_mean_j: Option<f64>,
     /// The navigation filter against the truth over the steady windows, when it runs.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub ekf: Option<EkfMetrics>,
+    pub ekf: Option<Box<EkfMetrics>>,
     /// How the vehicle fared after each injected fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<crate::sim::vehicle::faults::FaultReport>,
@@ -454,16 +454,18 @@ impl MultirotorAccumulator {
             endurance_with_charging_min: with,
             endurance_without_charging_min: without,
             energy_positive_laps: positive,
-            ekf: self.ekf.as_deref().map(|e| EkfMetrics {
-                position_rmse_m: e.pos.rms(),
-                z_rmse_m: e.z.rms(),
-                z_rmse_in_ge_m: e.z_ge.rms(),
-                tilt_rmse_rad: e.tilt.rms(),
-                nees_inside_95: (e.nees_n > 0).then(|| e.nees_in as f64 / e.nees_n as f64),
-                nees_mean: (e.nees_n > 0).then(|| e.nees_sum / e.nees_n as f64),
-                currents_fused_fraction: (e.ge > 0).then(|| e.fused as f64 / e.ge as f64),
-                accepted: [0; 4],
-                rejected: [0; 4],
+            ekf: self.ekf.as_deref().map(|e| {
+                Box::new(EkfMetrics {
+                    position_rmse_m: e.pos.rms(),
+                    z_rmse_m: e.z.rms(),
+                    z_rmse_in_ge_m: e.z_ge.rms(),
+                    tilt_rmse_rad: e.tilt.rms(),
+                    nees_inside_95: (e.nees_n > 0).then(|| e.nees_in as f64 / e.nees_n as f64),
+                    nees_mean: (e.nees_n > 0).then(|| e.nees_sum / e.nees_n as f64),
+                    currents_fused_fraction: (e.ge > 0).then(|| e.fused as f64 / e.ge as f64),
+                    accepted: [0; 4],
+                    rejected: [0; 4],
+                })
             }),
             faults: Vec::new(),
         }
