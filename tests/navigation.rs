@@ -144,13 +144,13 @@ fn a_thirty_percent_loss_of_one_motor_keeps_the_quadrotor_within_its_bound() {
 fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
     let w = world(
         &format!(
-            "start = {{ position_m = [0.0, 0.0, 0.17] }}\n[vehicle.sensor]\nnoise_std_a = 0.1\n[vehicle.estimator]\nenabled = true\nceiling_m = 0.45\n[vehicle.control]\nfeedback = \"ekf\"\n[vehicle.ekf]\ncurrents = true\n{SENSORS}[[vehicle.fault]]\nt_s = 8.0\nkind = \"current_dropout\"\nrotor = \"rotor2\"\n"
+            "start = {{ position_m = [0.0, 0.0, 0.17] }}\n[vehicle.sensor]\nnoise_std_a = 0.1\n[vehicle.estimator]\nenabled = true\nceiling_m = 0.45\n[vehicle.ekf]\nenabled = true\ncurrents = true\n{SENSORS}[[vehicle.fault]]\nt_s = 8.0\nkind = \"current_dropout\"\nrotor = \"rotor2\"\n"
         ),
         12.0,
     );
     let mut sim = Simulation::new(&w).expect("built");
     let layout = Layout::of(sim.vehicle("quad").expect("quad"));
-    let mut fused_before = false;
+    let mut fused_before = 0;
     while sim.time_s() < 12.0 {
         sim.step().expect("steps");
         let v = sim.vehicle("quad").expect("quad");
@@ -163,8 +163,11 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
         }
         let s = common::multirotor(&sim, "quad");
         let nav = s.nav.expect("navigation");
-        if sim.time_s() < 8.0 && sim.time_s() > 6.0 {
-            fused_before |= nav.ekf_currents_fused;
+        if (sim.time_s() - 8.0).abs() < 1e-9 {
+            fused_before = v
+                .as_multirotor()
+                .and_then(|q| q.ekf())
+                .map_or(0, |e| e.accepted[3]);
         }
         if sim.time_s() > 8.1 {
             assert_eq!(s.rotors[1].current_meas_a, 0.0);
@@ -175,7 +178,10 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
             );
         }
     }
-    assert!(fused_before, "the currents were fused before the dropout");
+    assert!(
+        fused_before >= 3,
+        "the currents were fused before the dropout: {fused_before}"
+    );
     let s = common::multirotor(&sim, "quad");
     assert!(
         (s.position_m[2] - 0.17).abs() < 0.05,

@@ -179,3 +179,31 @@ fn the_regulated_charging_chain_allocates_nothing_per_step() {
         "bench_charge: {ours} allocations in 1000 steps, rapier alone {rapier}"
     );
 }
+
+#[test]
+fn wind_sensors_filter_and_wakes_allocate_nothing() {
+    let count = |world: &str, overrides: &[(&str, &str)]| {
+        let world = common::load(world, overrides);
+        let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
+        while sim.time_s() < 2.0 {
+            sim.step().unwrap();
+        }
+        let before = allocations();
+        for _ in 0..1000 {
+            sim.step().unwrap();
+        }
+        allocations() - before
+    };
+    // The windy patrol on its sensors and filter against the still-air patrol on the truth: the
+    // same one free body in cruise, so the same allocations (rapier's).
+    let windy = count("quad_patrol_wind.toml", &[]);
+    let still = count("quad_patrol.toml", &[]);
+    assert_eq!(
+        windy, still,
+        "wind, sensors and the filter: {windy} against {still}"
+    );
+    // 64 quadrotors with the wakes between them evaluated, and without.
+    let wakes = count("swarm_hover.toml", &[("downwash", "true")]);
+    let none = count("swarm_hover.toml", &[("downwash", "false")]);
+    assert_eq!(wakes, none, "the wakes: {wakes} against {none}");
+}

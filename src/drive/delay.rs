@@ -1,37 +1,52 @@
-//! A fixed latency: a ring of the last samples, allocated once, so that a sensor's reading
-//! arrives `latency` after the state it measured.
+//! A sensor's latency: its readings, stamped with the time they measured, held in a ring
+//! allocated once and released once `latency` has passed — at the step it has, whatever the
+//! sensor's own rate.
 
-/// Delays values by a whole number of pushes.
+/// Holds timestamped values until their latency has passed.
 #[derive(Debug, Clone)]
 pub(crate) struct Delay<T: Copy> {
-    ring: Vec<T>,
-    next: usize,
-    filled: usize,
+    ring: Vec<(f64, T)>,
+    head: usize,
+    len: usize,
+    latency_s: f64,
 }
 
 impl<T: Copy> Delay<T> {
-    /// A delay of `steps` pushes (0: none).
-    pub(crate) fn new(steps: usize, fill: T) -> Self {
+    /// A delay of `latency_s` for values pushed every `period_s` (`fill` only sizes the ring).
+    pub(crate) fn new(latency_s: f64, period_s: f64, fill: T) -> Self {
+        let capacity = (latency_s / period_s).ceil().max(0.0) as usize + 2;
         Self {
-            ring: vec![fill; steps + 1],
-            next: 0,
-            filled: 0,
+            ring: vec![(f64::NEG_INFINITY, fill); capacity],
+            head: 0,
+            len: 0,
+            latency_s,
         }
     }
 
-    /// Pushes `value` and returns the one pushed `steps` pushes ago (`None` until there is one).
-    pub(crate) fn push(&mut self, value: T) -> Option<T> {
+    /// Holds `value`, measured at `t_s` (the oldest is dropped if the ring is full).
+    pub(crate) fn push(&mut self, t_s: f64, value: T) {
         let n = self.ring.len();
-        self.ring[self.next] = value;
-        self.next = (self.next + 1) % n;
-        self.filled = (self.filled + 1).min(n);
-        (self.filled == n).then(|| self.ring[self.next % n])
+        if self.len == n {
+            self.head = (self.head + 1) % n;
+            self.len -= 1;
+        }
+        self.ring[(self.head + self.len) % n] = (t_s, value);
+        self.len += 1;
     }
-}
 
-/// The number of steps of `dt_s` nearest to `latency_s`.
-pub(crate) fn steps_of(latency_s: f64, dt_s: f64) -> usize {
-    (latency_s / dt_s).round().max(0.0) as usize
+    /// The oldest value whose latency has passed at `now_s`, with the time it measured.
+    pub(crate) fn pop_ready(&mut self, now_s: f64) -> Option<(f64, T)> {
+        if self.len == 0 {
+            return None;
+        }
+        let (t, v) = self.ring[self.head];
+        if t + self.latency_s > now_s + 1e-9 {
+            return None;
+        }
+        self.head = (self.head + 1) % self.ring.len();
+        self.len -= 1;
+        Some((t, v))
+    }
 }
 
 #[cfg(test)]
@@ -39,13 +54,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn values_come_out_after_the_latency() {
-        let mut d = Delay::new(2, 0.0);
-        assert_eq!(d.push(1.0), None);
-        assert_eq!(d.push(2.0), None);
-        assert_eq!(d.push(3.0), Some(1.0));
-        assert_eq!(d.push(4.0), Some(2.0));
-        let mut z = Delay::new(0, 0.0);
-        assert_eq!(z.push(5.0), Some(5.0));
+    fn values_come_out_after_the_latency_not_after_a_whole_period() {
+        // 10 Hz readings 50 ms late, stepped at 1 ms: each comes out 50 ms after it measured.
+        let mut d = Delay::new(0.05, 0.1, 0.0);
+        let mut out = Vec::new();
+        for k in 0..300 {
+            let t = k as f64 * 0.001;
+            if k % 100 == 0 {
+                d.push(t, t);
+            }
+            if let Some((tm, v)) = d.pop_ready(t) {
+                out.push((t, tm, v));
+            }
+        }
+        assert_eq!(out.len(), 3);
+        for (t, tm, v) in out {
+            assert!((t - tm - 0.05).abs() < 1e-9 && v == tm);
+        }
+        let mut none = Delay::new(0.0, 0.01, 0.0);
+        none.push(1.0, 5.0);
+        assert_eq!(none.pop_ready(1.0), Some((1.0, 5.0)));
     }
 }

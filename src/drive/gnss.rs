@@ -6,7 +6,7 @@
 //! of up to 20 Hz (10 Hz here). The vertical error (15 mm, 1σ) and the 50 ms latency are this
 //! project's assumptions (the datasheet gives neither).
 
-use super::delay::{Delay, steps_of};
+use super::delay::Delay;
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -60,7 +60,7 @@ pub(crate) struct Gnss {
     rng: NoiseRng,
     period_s: f64,
     next_s: f64,
-    delay: Delay<(f64, [f64; 3])>,
+    delay: Delay<[f64; 3]>,
     /// Whether a fault has stopped the fixes.
     pub(crate) outage: bool,
 }
@@ -73,28 +73,29 @@ impl Gnss {
             rng: noise_stream(seed, owner, "gnss"),
             period_s,
             next_s: 0.0,
-            delay: Delay::new(steps_of(spec.latency_s, period_s), (0.0, [0.0; 3])),
+            delay: Delay::new(spec.latency_s, period_s, [0.0; 3]),
             outage: false,
         }
     }
 
-    /// A fix of the position `p_m` at `t_s` when one is due: `(time measured, position)`.
+    /// Fixes the position `p_m` at `t_s` when a fix is due, and returns the fix whose latency has
+    /// passed, if any (none during an outage): `(time measured, position)`.
     pub(crate) fn sample(&mut self, t_s: f64, p_m: [f64; 3]) -> Option<(f64, [f64; 3])> {
-        if t_s + 1e-9 < self.next_s {
-            return None;
+        if t_s + 1e-9 >= self.next_s {
+            self.next_s += self.period_s;
+            let s = self.spec;
+            let mut n = [0.0; 3];
+            for x in &mut n {
+                *x = StandardNormal.sample(&mut self.rng);
+            }
+            let fix = [
+                p_m[0] + s.horizontal_noise_m * n[0],
+                p_m[1] + s.horizontal_noise_m * n[1],
+                p_m[2] + s.vertical_noise_m * n[2],
+            ];
+            self.delay.push(t_s, fix);
         }
-        self.next_s += self.period_s;
-        let s = self.spec;
-        let mut n = [0.0; 3];
-        for x in &mut n {
-            *x = StandardNormal.sample(&mut self.rng);
-        }
-        let fix = [
-            p_m[0] + s.horizontal_noise_m * n[0],
-            p_m[1] + s.horizontal_noise_m * n[1],
-            p_m[2] + s.vertical_noise_m * n[2],
-        ];
-        let out = self.delay.push((t_s, fix));
+        let out = self.delay.pop_ready(t_s);
         if self.outage { None } else { out }
     }
 }

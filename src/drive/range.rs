@@ -7,7 +7,7 @@
 //! as 2σ: 10 mm). An edge is detected when the four rays at the field of view's rim disagree with
 //! the centre by more than `edge_threshold_m`.
 
-use super::delay::{Delay, steps_of};
+use super::delay::Delay;
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -91,7 +91,7 @@ pub(crate) struct Rangefinder {
     rng: NoiseRng,
     period_s: f64,
     next_s: f64,
-    delay: Delay<(f64, Result<f64, RangeDropout>)>,
+    delay: Delay<Result<f64, RangeDropout>>,
 }
 
 impl Rangefinder {
@@ -102,10 +102,7 @@ impl Rangefinder {
             rng: noise_stream(seed, owner, "range"),
             period_s,
             next_s: 0.0,
-            delay: Delay::new(
-                steps_of(spec.latency_s, period_s),
-                (0.0, Err(RangeDropout::OutOfRange)),
-            ),
+            delay: Delay::new(spec.latency_s, period_s, Err(RangeDropout::OutOfRange)),
         }
     }
 
@@ -114,14 +111,15 @@ impl Rangefinder {
         t_s + 1e-9 >= self.next_s
     }
 
-    /// A reading from the centre ray's range and the rim's ranges (`None`: no surface within
-    /// the maximum), returned after the latency: `(time measured, range or why not)`.
-    pub(crate) fn sample(
-        &mut self,
-        t_s: f64,
-        centre_m: Option<f64>,
-        rim_m: [Option<f64>; 4],
-    ) -> Option<(f64, Result<f64, RangeDropout>)> {
+    /// The reading whose latency has passed at `t_s`, if any: `(time measured, range or why
+    /// not)`.
+    pub(crate) fn ready(&mut self, t_s: f64) -> Option<(f64, Result<f64, RangeDropout>)> {
+        self.delay.pop_ready(t_s)
+    }
+
+    /// Measures at `t_s` from the centre ray's range and the rim's ranges (`None`: no surface
+    /// within the maximum); the reading comes out of [`Self::ready`] after the latency.
+    pub(crate) fn sample(&mut self, t_s: f64, centre_m: Option<f64>, rim_m: [Option<f64>; 4]) {
         self.next_s += self.period_s;
         let n: f64 = StandardNormal.sample(&mut self.rng);
         let s = self.spec;
@@ -140,6 +138,6 @@ impl Rangefinder {
             }
             _ => Err(RangeDropout::OutOfRange),
         };
-        self.delay.push((t_s, reading))
+        self.delay.push(t_s, reading);
     }
 }

@@ -208,8 +208,9 @@ impl Simulation {
             reach = reach.max(crate::aero::downwash::Wake::max_reach_m(w.radius_m));
         }
         let wakes = &self.wakes;
-        // Nearly sorted from the last refresh: the sort is close to linear.
-        self.wake_order.sort_by(|a, b| {
+        // Nearly sorted from the last refresh: the sort is close to linear (and, unstable, it
+        // allocates nothing).
+        self.wake_order.sort_unstable_by(|a, b| {
             wakes[*a as usize].position_m[0].total_cmp(&wakes[*b as usize].position_m[0])
         });
         reach

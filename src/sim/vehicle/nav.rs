@@ -212,19 +212,20 @@ impl Nav {
                 }
             }
         }
-        if let Some(r) = self.range.as_mut()
-            && r.due(t_s)
-        {
-            let origin = body.translation();
-            let down = rot * -Vector::Z;
-            let max = r.spec.max_range_m * 1.5;
-            let centre = scene.cast_ray_m(origin, down, max);
-            let half = (0.5 * r.spec.field_of_view_rad) as Real;
-            let rim = [Vector::X, Vector::Y, -Vector::X, -Vector::Y].map(|side| {
-                let tilt = Rotation::from_scaled_axis(Vector::Z.cross(side) * half);
-                scene.cast_ray_m(origin, rot * (tilt * -Vector::Z), max * 2.0)
-            });
-            if let Some((t_meas, reading)) = r.sample(t_s, centre, rim) {
+        if let Some(r) = self.range.as_mut() {
+            if r.due(t_s) {
+                let origin = body.translation();
+                let down = rot * -Vector::Z;
+                let max = r.spec.max_range_m * 1.5;
+                let centre = scene.cast_ray_m(origin, down, max);
+                let half = (0.5 * r.spec.field_of_view_rad) as Real;
+                let rim = [Vector::X, Vector::Y, -Vector::X, -Vector::Y].map(|side| {
+                    let tilt = Rotation::from_scaled_axis(Vector::Z.cross(side) * half);
+                    scene.cast_ray_m(origin, rot * (tilt * -Vector::Z), max * 2.0)
+                });
+                r.sample(t_s, centre, rim);
+            }
+            if let Some((t_meas, reading)) = r.ready(t_s) {
                 s.range_valid = reading.is_ok();
                 match reading {
                     Ok(d) => {
