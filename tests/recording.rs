@@ -178,9 +178,9 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
         ],
     );
     // A quadrotor with battery and a regulated link: plus power, state of charge, battery
-    // current, position error, three link plots and three of the charger.
+    // current, position error, the wind, three link plots and three of the charger.
     let (n, names) = views("quad_hover_pad.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 2 + 4 + 7 + 3);
+    assert_eq!(n, 2 + 2 + 4 + 8 + 3);
     has(
         &names,
         &[
@@ -188,6 +188,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             "state of charge",
             "battery current [A]",
             "position error [m]",
+            "wind at the vehicle [m/s]",
             "coupling k",
             "link efficiency",
             "link power [W]",
@@ -196,6 +197,10 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             "pad state, charger mode",
         ],
     );
+    // With navigation sensors: the height from the truth, the filter and the sensors too.
+    let (n_nav, names) = views("quad_patrol_wind.toml", &[("duration_s", "0.05")]);
+    assert_eq!(n_nav, n + 1);
+    has(&names, &["height: truth, filter, sensors [m]"]);
     // A fleet of three: an overview (every height, every state of charge, the contacts) and a
     // tab each.
     let (n, names) = views(
@@ -206,7 +211,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ("coil.table.enabled", "false"),
         ],
     );
-    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 7 + 3));
+    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 8 + 3));
     has(
         &names,
         &[
