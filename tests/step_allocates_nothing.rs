@@ -156,21 +156,26 @@ fn quadrotor_steps_allocate_nothing_beyond_rapiers_own() {
     );
 }
 
+/// Allocations over 1000 steps of `world` after a 2 s take-off.
+fn allocations_in_1000_steps(world: &dronecoil::World) -> usize {
+    let mut sim = dronecoil::sim::Simulation::new(world).unwrap();
+    while sim.time_s() < 2.0 {
+        sim.step().unwrap();
+    }
+    let before = allocations();
+    for _ in 0..1000 {
+        sim.step().unwrap();
+    }
+    allocations() - before
+}
+
 #[test]
 fn the_regulated_charging_chain_allocates_nothing_per_step() {
     // The bench charging its pack through the pad's regulated inverter: the same allocations
     // as the bench flying without any link (rapier's own), over the chain's evaluations.
     let count = |world: &str| {
         let world = common::load(world, &[("duration_s", "10")]);
-        let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
-        while sim.time_s() < 2.0 {
-            sim.step().unwrap();
-        }
-        let before = allocations();
-        for _ in 0..1000 {
-            sim.step().unwrap();
-        }
-        let n = allocations() - before;
+        let n = allocations_in_1000_steps(&world);
         (n, rapier_alone(&world.vehicles[0].model))
     };
     let (ours, rapier) = count("bench_charge.toml");
@@ -183,16 +188,7 @@ fn the_regulated_charging_chain_allocates_nothing_per_step() {
 #[test]
 fn wind_sensors_filter_and_wakes_allocate_nothing() {
     let count = |world: &str, overrides: &[(&str, &str)]| {
-        let world = common::load(world, overrides);
-        let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
-        while sim.time_s() < 2.0 {
-            sim.step().unwrap();
-        }
-        let before = allocations();
-        for _ in 0..1000 {
-            sim.step().unwrap();
-        }
-        allocations() - before
+        allocations_in_1000_steps(&common::load(world, overrides))
     };
     // The windy patrol on its sensors and filter against the still-air patrol on the truth: the
     // same one free body in cruise, so the same allocations (rapier's).

@@ -6,7 +6,7 @@
 //! (a 100 Hz rate, 10 ms latency). Drift — temperature and weather, which the datasheet bounds
 //! only over a year — is a random walk of 5 mm/√s (≈ 0.3 m an hour), this project's assumption.
 
-use super::delay::Delay;
+use super::delay::{Delay, SampleClock};
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -63,20 +63,19 @@ pub(crate) struct Baro {
     pub(crate) spec: BaroSpec,
     rng: NoiseRng,
     pub(crate) offset_m: f64,
-    period_s: f64,
-    next_s: f64,
+    clock: SampleClock,
     delay: Delay<f64>,
 }
 
 impl Baro {
     pub(crate) fn new(spec: BaroSpec, seed: u64, owner: &str) -> Self {
-        let period_s = 1.0 / spec.rate_hz;
+        let clock = SampleClock::new(spec.rate_hz);
+        let period_s = clock.period_s();
         Self {
             spec,
             rng: noise_stream(seed, owner, "baro"),
             offset_m: spec.offset_m,
-            period_s,
-            next_s: 0.0,
+            clock,
             delay: Delay::new(spec.latency_s, period_s, 0.0),
         }
     }
@@ -84,11 +83,10 @@ impl Baro {
     /// Measures the height `z_m` at `t_s` when a conversion is due, and returns the reading
     /// whose latency has passed, if any: `(time measured, altitude)`.
     pub(crate) fn sample(&mut self, t_s: f64, z_m: f64) -> Option<(f64, f64)> {
-        if t_s + 1e-9 >= self.next_s {
-            self.next_s += self.period_s;
+        if self.clock.tick(t_s) {
             let n: f64 = StandardNormal.sample(&mut self.rng);
             let w: f64 = StandardNormal.sample(&mut self.rng);
-            self.offset_m += self.spec.drift_m_rt_s * self.period_s.sqrt() * w;
+            self.offset_m += self.spec.drift_m_rt_s * self.clock.period_s().sqrt() * w;
             self.delay
                 .push(t_s, z_m + self.offset_m + self.spec.noise_m * n);
         }

@@ -1,6 +1,47 @@
-//! A sensor's latency: its readings, stamped with the time they measured, held in a ring
-//! allocated once and released once `latency` has passed — at the step it has, whatever the
-//! sensor's own rate.
+//! A sensor's rate and latency: [`SampleClock`] says when a reading is due; [`Delay`] holds the
+//! readings, stamped with the time they measured, in a ring allocated once and releases each once
+//! `latency` has passed — at the step it has, whatever the sensor's own rate.
+
+/// When a sensor of a fixed rate takes its next reading.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct SampleClock {
+    period_s: f64,
+    next_s: f64,
+}
+
+impl SampleClock {
+    /// A clock of `rate_hz`, its first reading at t = 0.
+    pub(crate) fn new(rate_hz: f64) -> Self {
+        Self {
+            period_s: 1.0 / rate_hz,
+            next_s: 0.0,
+        }
+    }
+
+    /// The sample period, s.
+    pub(crate) fn period_s(&self) -> f64 {
+        self.period_s
+    }
+
+    /// Whether a reading is due at `t_s`.
+    pub(crate) fn due(&self, t_s: f64) -> bool {
+        t_s + 1e-9 >= self.next_s
+    }
+
+    /// Books the reading that was due: the next one is a period later.
+    pub(crate) fn advance(&mut self) {
+        self.next_s += self.period_s;
+    }
+
+    /// Whether a reading is due at `t_s`, booking it when it is.
+    pub(crate) fn tick(&mut self, t_s: f64) -> bool {
+        let due = self.due(t_s);
+        if due {
+            self.advance();
+        }
+        due
+    }
+}
 
 /// Holds timestamped values until their latency has passed.
 #[derive(Debug, Clone)]

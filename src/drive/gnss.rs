@@ -6,7 +6,7 @@
 //! of up to 20 Hz (10 Hz here). The vertical error (15 mm, 1σ) and the 50 ms latency are this
 //! project's assumptions (the datasheet gives neither).
 
-use super::delay::Delay;
+use super::delay::{Delay, SampleClock};
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -58,8 +58,7 @@ impl Default for GnssSpec {
 pub(crate) struct Gnss {
     pub(crate) spec: GnssSpec,
     rng: NoiseRng,
-    period_s: f64,
-    next_s: f64,
+    clock: SampleClock,
     delay: Delay<[f64; 3]>,
     /// Whether a fault has stopped the fixes.
     pub(crate) outage: bool,
@@ -67,12 +66,12 @@ pub(crate) struct Gnss {
 
 impl Gnss {
     pub(crate) fn new(spec: GnssSpec, seed: u64, owner: &str) -> Self {
-        let period_s = 1.0 / spec.rate_hz;
+        let clock = SampleClock::new(spec.rate_hz);
+        let period_s = clock.period_s();
         Self {
             spec,
             rng: noise_stream(seed, owner, "gnss"),
-            period_s,
-            next_s: 0.0,
+            clock,
             delay: Delay::new(spec.latency_s, period_s, [0.0; 3]),
             outage: false,
         }
@@ -81,8 +80,7 @@ impl Gnss {
     /// Fixes the position `p_m` at `t_s` when a fix is due, and returns the fix whose latency has
     /// passed, if any (none during an outage): `(time measured, position)`.
     pub(crate) fn sample(&mut self, t_s: f64, p_m: [f64; 3]) -> Option<(f64, [f64; 3])> {
-        if t_s + 1e-9 >= self.next_s {
-            self.next_s += self.period_s;
+        if self.clock.tick(t_s) {
             let s = self.spec;
             let mut n = [0.0; 3];
             for x in &mut n {

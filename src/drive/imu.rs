@@ -10,6 +10,7 @@
 //! noise per sample is the density times √rate (the continuous-time IMU model of Kalibr and of
 //! Furgale et al.).
 
+use super::delay::SampleClock;
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -96,8 +97,7 @@ pub(crate) struct Imu {
     pub(crate) accel_bias: [f64; 3],
     /// A bias added by a fault, rad/s.
     pub(crate) gyro_fault_rad_s: [f64; 3],
-    period_s: f64,
-    next_s: f64,
+    clock: SampleClock,
     pub(crate) last: ImuReading,
 }
 
@@ -116,8 +116,7 @@ impl Imu {
             gyro_bias,
             accel_bias,
             gyro_fault_rad_s: [0.0; 3],
-            period_s: 1.0 / spec.rate_hz,
-            next_s: 0.0,
+            clock: SampleClock::new(spec.rate_hz),
             last: ImuReading::default(),
         }
     }
@@ -130,11 +129,10 @@ impl Imu {
         rates_rad_s: [f64; 3],
         specific_force_m_s2: [f64; 3],
     ) -> Option<ImuReading> {
-        if t_s + 1e-9 < self.next_s {
+        if !self.clock.tick(t_s) {
             return None;
         }
-        let dt = self.period_s;
-        self.next_s += dt;
+        let dt = self.clock.period_s();
         let s = self.spec;
         let (sg, sa) = (
             s.gyro_noise_rad_s_rt_hz / dt.sqrt(),
@@ -161,7 +159,7 @@ impl Imu {
 
     /// The sample period, s.
     pub(crate) fn period_s(&self) -> f64 {
-        self.period_s
+        self.clock.period_s()
     }
 }
 

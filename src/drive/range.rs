@@ -7,7 +7,7 @@
 //! as 2σ: 10 mm). An edge is detected when the four rays at the field of view's rim disagree with
 //! the centre by more than `edge_threshold_m`.
 
-use super::delay::Delay;
+use super::delay::{Delay, SampleClock};
 use super::sensor::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
@@ -89,26 +89,25 @@ pub enum RangeDropout {
 pub(crate) struct Rangefinder {
     pub(crate) spec: RangeSpec,
     rng: NoiseRng,
-    period_s: f64,
-    next_s: f64,
+    clock: SampleClock,
     delay: Delay<Result<f64, RangeDropout>>,
 }
 
 impl Rangefinder {
     pub(crate) fn new(spec: RangeSpec, seed: u64, owner: &str) -> Self {
-        let period_s = 1.0 / spec.rate_hz;
+        let clock = SampleClock::new(spec.rate_hz);
+        let period_s = clock.period_s();
         Self {
             spec,
             rng: noise_stream(seed, owner, "range"),
-            period_s,
-            next_s: 0.0,
+            clock,
             delay: Delay::new(spec.latency_s, period_s, Err(RangeDropout::OutOfRange)),
         }
     }
 
     /// Whether a sample is due at `t_s` (the caller then casts the rays).
     pub(crate) fn due(&self, t_s: f64) -> bool {
-        t_s + 1e-9 >= self.next_s
+        self.clock.due(t_s)
     }
 
     /// The reading whose latency has passed at `t_s`, if any: `(time measured, range or why
@@ -120,7 +119,7 @@ impl Rangefinder {
     /// Measures at `t_s` from the centre ray's range and the rim's ranges (`None`: no surface
     /// within the maximum); the reading comes out of [`Self::ready`] after the latency.
     pub(crate) fn sample(&mut self, t_s: f64, centre_m: Option<f64>, rim_m: [Option<f64>; 4]) {
-        self.next_s += self.period_s;
+        self.clock.advance();
         let n: f64 = StandardNormal.sample(&mut self.rng);
         let s = self.spec;
         let reading = match centre_m {

@@ -360,6 +360,15 @@ impl Ekf {
         Vector3::from(best.1)
     }
 
+    /// Moves the position estimate by `dp`, and its past with it (the delayed readings are
+    /// compared with the corrected past).
+    fn shift_position(&mut self, dp: Vector3<f64>) {
+        self.p += dp;
+        for e in &mut self.history {
+            e.1 = [e.1[0] + dp.x, e.1[1] + dp.y, e.1[2] + dp.z];
+        }
+    }
+
     /// A generic update of the error state with `y = z − h(x̂)`, Jacobian `h` and noise `r`;
     /// returns whether the gate accepted it.
     fn update<const M: usize>(
@@ -387,11 +396,7 @@ impl Ekf {
         let ikh = Cov::identity() - gain * h;
         self.cov = ikh * self.cov * ikh.transpose() + gain * r * gain.transpose();
         self.cov = 0.5 * (self.cov + self.cov.transpose());
-        let dp = Vector3::new(dx[P], dx[P + 1], dx[P + 2]);
-        self.p += dp;
-        for e in &mut self.history {
-            e.1 = [e.1[0] + dp.x, e.1[1] + dp.y, e.1[2] + dp.z];
-        }
+        self.shift_position(Vector3::new(dx[P], dx[P + 1], dx[P + 2]));
         self.v += Vector3::new(dx[V], dx[V + 1], dx[V + 2]);
         self.q *= UnitQuaternion::from_scaled_axis(Vector3::new(dx[TH], dx[TH + 1], dx[TH + 2]));
         self.bg += Vector3::new(dx[BG], dx[BG + 1], dx[BG + 2]);
@@ -419,11 +424,7 @@ impl Ekf {
         let k = Source::Gnss as usize;
         if self.rejected_run[k] >= GNSS_RESET_AFTER {
             let now = Vector3::from(fix_m) + self.v * age_s;
-            let dp = now - self.p;
-            self.p = now;
-            for e in &mut self.history {
-                e.1 = [e.1[0] + dp.x, e.1[1] + dp.y, e.1[2] + dp.z];
-            }
+            self.shift_position(now - self.p);
             let var = [std_m[0].powi(2), std_m[0].powi(2), std_m[1].powi(2)];
             for (i, v) in var.iter().enumerate() {
                 for j in 0..N {

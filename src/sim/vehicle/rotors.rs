@@ -294,15 +294,14 @@ impl Rotors {
     ) -> Result<()> {
         let air = match drive {
             Drive::Motors(air) => air,
-            Drive::Prescribed(_) => None,
-        };
-        if let Drive::Prescribed(f) = drive {
-            for (i, s) in samples.iter_mut().enumerate() {
-                s.thrust_n = f.get(i).copied().unwrap_or(0.0);
+            Drive::Prescribed(f) => {
+                for (i, s) in samples.iter_mut().enumerate() {
+                    s.thrust_n = f.get(i).copied().unwrap_or(0.0);
+                }
+                self.compute_wrenches(bodies, samples, true, None);
+                return Ok(());
             }
-            self.compute_wrenches(bodies, samples, true, None);
-            return Ok(());
-        }
+        };
         // The motors' sub-steps interleaved: their dependency chains overlap in the core.
         let mut sub_steps = 0;
         for (r, s) in self.rotors.iter_mut().zip(samples.iter()) {
