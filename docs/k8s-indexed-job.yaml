@@ -4,7 +4,7 @@
 #   dronecoil sweep-merge /runs/mc/shard-* --out /runs/mc/all
 # A pod that is rescheduled resumes its shard (`--resume`). Build an image holding the
 # `dronecoil` binary and the project's worlds/ and models/ (for example from rust:1.95 with
-# `cargo build --profile fast --no-default-features --features cli`).
+# `cargo build --profile fast -p dronecoil-cli --no-default-features`).
 apiVersion: batch/v1
 kind: Job
 metadata:

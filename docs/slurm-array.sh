@@ -10,7 +10,7 @@
 # A task that failed or was pre-empted is resubmitted with the same --array index; `--resume`
 # keeps the runs its folder already holds. Every task must see the same world and --set values
 # (the shards refuse to merge otherwise). Build once on the cluster:
-#   cargo build --profile fast --no-default-features --features cli   # target/fast/dronecoil
+#   cargo build --profile fast -p dronecoil-cli --no-default-features   # target/fast/dronecoil
 #
 #SBATCH --job-name=dronecoil-sweep
 #SBATCH --array=0-15

@@ -18,11 +18,30 @@
 //! println!("{:?}", bench.map(|b| b.z_track_rmse_m));
 //! # Ok::<(), dronecoil::Error>(())
 //! ```
+//!
+//! ## Features
+//!
+//! The default build is the simulator alone (rapier3d, the models, the outputs as CSV and
+//! JSON). Opt in to `rerun` for Rerun recordings (`io::record`, a 12–15 minute build of the
+//! Rerun SDK), `plot` for PNG figures (`io::plot`) and `progress` for a terminal progress bar.
+//! The `dronecoil` command line is the workspace's `cli/` crate.
+//!
+//! ## Layers
+//!
+//! Each module imports only those below it (`tests/layers.rs` checks it, and that no two files
+//! import each other):
+//!
+//! | layer | modules |
+//! |---|---|
+//! | shared | [`error`], `util` (noise streams, hashing, TOML reading) |
+//! | physics | [`drive`] (motor, ESC), [`aero`], [`control`], [`power`]; [`sensors`] over the drive |
+//! | estimation and charging | [`estimate`] over the sensors; [`wpt`] over power |
+//! | configuration | [`config`]: world files resolved into typed vehicle configs |
+//! | simulation | [`sim`]: the rapier world, the vehicles' stages, the step |
+//! | runs | [`io`]: the runner, outputs, sweeps, figures, the coupling curve over a world |
 #![warn(missing_docs)]
 
 pub mod aero;
-#[cfg(feature = "cli")]
-pub mod cli;
 pub mod config;
 pub mod control;
 pub mod drive;
@@ -30,7 +49,9 @@ pub mod error;
 pub mod estimate;
 pub mod io;
 pub mod power;
+pub mod sensors;
 pub mod sim;
+pub(crate) mod util;
 pub mod wpt;
 
 pub use config::entry::VehicleSpec;

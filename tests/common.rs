@@ -8,9 +8,15 @@ use dronecoil::io::run::RunOutcome;
 use dronecoil::sim::{BenchSample, MultirotorSample, Simulation};
 use std::path::{Path, PathBuf};
 
-/// The crate's root folder.
+/// The repository's root folder (the one holding `worlds/` and `models/`): the library's
+/// manifest folder, or its parent for the command line crate's tests (`cli/tests/`).
 pub fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    let here = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    if here.join("worlds").is_dir() {
+        here
+    } else {
+        here.join("..")
+    }
 }
 
 /// Loads a world from `worlds/` with overrides.

@@ -37,7 +37,7 @@ fn coupling_json(
     tilt_rad: f64,
 ) -> PyResult<String> {
     let c =
-        dronecoil::wpt::curve::coupling_curve(&world.inner, vehicle, &gaps_m, offset_m, tilt_rad)
+        dronecoil::io::coupling::coupling_curve(&world.inner, vehicle, &gaps_m, offset_m, tilt_rad)
             .map_err(convert::error)?;
     serde_json::to_string(&c).map_err(|e| convert::plain(e.to_string()))
 }

@@ -41,11 +41,12 @@ pub(crate) fn spacing_m(world: &World) -> f64 {
         }
     }
     for v in &world.vehicles {
-        if let Some(p) = v.spec.start.position_m {
+        if let Some(m) = v.config.as_multirotor() {
+            let p = m.start.position_m;
             extent = extent.max(r(p[0], p[1]));
-        }
-        for w in v.spec.trajectory.iter().flat_map(|t| &t.waypoints) {
-            extent = extent.max(r(w.position_m[0], w.position_m[1]));
+            for w in m.trajectory.iter().flat_map(|t| &t.waypoints) {
+                extent = extent.max(r(w.position_m[0], w.position_m[1]));
+            }
         }
     }
     2.0 * (extent + cutoff) + CLEARANCE_M

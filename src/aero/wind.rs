@@ -20,7 +20,7 @@
 //! its own filters and stream (seeded from the world seed and its name): two vehicles side by side
 //! see independent turbulence, which is the limit of separations beyond the scale lengths.
 
-use crate::drive::sensor::{NoiseRng, noise_stream};
+use crate::util::rng::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
 

@@ -3,9 +3,11 @@
 
 use crate::aero::GroundEffect;
 use crate::control::bench::BenchControlParams;
+use crate::control::multirotor::MultirotorGains;
 use crate::control::trajectory::TrajectorySpec;
-use crate::drive::sensor::CurrentSensor;
 use crate::estimate::current::EstimatorSpec;
+pub use crate::power::onboard::{BatteryModel, BatteryWorldSpec};
+use crate::sensors::CurrentSensor;
 use crate::wpt::link::ReceiverSpec;
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -36,13 +38,13 @@ pub struct VehicleSpec {
     pub sensor: CurrentSensor,
     /// Navigation sensors: IMU, barometer, rangefinder, GNSS (multirotor).
     #[serde(default)]
-    pub sensors: crate::drive::NavSensorsSpec,
+    pub sensors: crate::sensors::NavSensorsSpec,
     /// The navigation filter (multirotor).
     #[serde(default)]
     pub ekf: crate::estimate::ekf::EkfSpec,
     /// Injected faults (`[[vehicle.fault]]`, multirotor).
     #[serde(default, rename = "fault")]
-    pub faults: Vec<crate::sim::vehicle::faults::FaultSpec>,
+    pub faults: Vec<super::faults::FaultSpec>,
     /// The current-based estimator.
     #[serde(default)]
     pub estimator: EstimatorSpec,
@@ -162,8 +164,11 @@ pub enum Feedback {
     Ekf,
 }
 
-/// Controller settings.
-#[derive(Debug, Clone, Copy, Deserialize)]
+/// `[vehicle.control]` as written: the loop settings both kinds share and each kind's gains.
+/// A gain left out takes its kind's default ([`BenchControlParams::default`],
+/// [`MultirotorGains::default`]); a gain of the other kind is refused at load
+/// ([`crate::config::vehicle`]).
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Control {
     /// Control rate, Hz (default: the physics rate).
@@ -174,111 +179,101 @@ pub struct Control {
     pub feedback: Feedback,
     /// With `feedback = "estimate"`, the time from which the loops close on the estimate; before
     /// it (the take-off, when the rotors do not yet carry the weight that eq. (10) assumes) they
-    /// close on the truth, s.
-    #[serde(default = "d_switch")]
-    pub estimate_feedback_from_s: f64,
+    /// close on the truth, s (default 5).
+    #[serde(default)]
+    pub estimate_feedback_from_s: Option<f64>,
     /// Triple pole of the altitude PID, rad/s (paper 000: 10).
-    #[serde(default = "d_alt_pole")]
-    pub altitude_pole_rad_s: f64,
+    #[serde(default)]
+    pub altitude_pole_rad_s: Option<f64>,
     /// Bench: double pole of the pitch PD, rad/s (paper 000: 30).
-    #[serde(default = "d_pitch_pole")]
-    pub pitch_pole_rad_s: f64,
+    #[serde(default)]
+    pub pitch_pole_rad_s: Option<f64>,
     /// Bench: cutoff of the disturbance observer on the altitude loop, rad/s; 0 turns it off.
-    #[serde(default = "d_dob")]
-    pub dob_cutoff_rad_s: f64,
+    #[serde(default)]
+    pub dob_cutoff_rad_s: Option<f64>,
     /// Bench: cutoff of a disturbance observer on the pitch loop, rad/s; 0 (the paper) is off.
     #[serde(default)]
-    pub pitch_dob_cutoff_rad_s: f64,
+    pub pitch_dob_cutoff_rad_s: Option<f64>,
     /// Multirotor: triple pole of the horizontal position loops, rad/s.
-    #[serde(default = "d_pos_pole")]
-    pub position_pole_rad_s: f64,
+    #[serde(default)]
+    pub position_pole_rad_s: Option<f64>,
     /// Multirotor: double pole of roll and pitch, rad/s.
-    #[serde(default = "d_att_pole")]
-    pub attitude_pole_rad_s: f64,
+    #[serde(default)]
+    pub attitude_pole_rad_s: Option<f64>,
     /// Multirotor: double pole of yaw, rad/s.
-    #[serde(default = "d_yaw_pole")]
-    pub yaw_pole_rad_s: f64,
+    #[serde(default)]
+    pub yaw_pole_rad_s: Option<f64>,
     /// Multirotor: tilt limit, rad.
-    #[serde(default = "d_tilt")]
-    pub max_tilt_rad: f64,
+    #[serde(default)]
+    pub max_tilt_rad: Option<f64>,
     /// Multirotor: largest vertical acceleration the altitude integral may command, m/s²
     /// (anti-windup: the integral is clamped to this over `K_i`).
-    #[serde(default = "d_int_acc")]
-    pub integral_accel_limit_m_s2: f64,
+    #[serde(default)]
+    pub integral_accel_limit_m_s2: Option<f64>,
 }
-fn d_pos_pole() -> f64 {
-    2.0
-}
-fn d_att_pole() -> f64 {
-    20.0
-}
-fn d_yaw_pole() -> f64 {
-    5.0
-}
-fn d_tilt() -> f64 {
-    0.35
-}
-fn d_int_acc() -> f64 {
-    2.0
-}
-fn d_switch() -> f64 {
-    5.0
-}
-fn d_alt_pole() -> f64 {
-    BenchControlParams::default().altitude_pole_rad_s
-}
-fn d_pitch_pole() -> f64 {
-    BenchControlParams::default().pitch_pole_rad_s
-}
-fn d_dob() -> f64 {
-    BenchControlParams::default().dob_cutoff_rad_s
-}
+
+/// Default of `control.estimate_feedback_from_s`, s.
+pub const DEFAULT_ESTIMATE_FEEDBACK_FROM_S: f64 = 5.0;
 
 impl Control {
-    /// The multirotor controller's gains.
-    pub fn multirotor(&self) -> crate::control::multirotor::MultirotorGains {
-        crate::control::multirotor::MultirotorGains {
-            position_pole_rad_s: self.position_pole_rad_s,
-            altitude_pole_rad_s: self.altitude_pole_rad_s,
-            attitude_pole_rad_s: self.attitude_pole_rad_s,
-            yaw_pole_rad_s: self.yaw_pole_rad_s,
-            max_tilt_rad: self.max_tilt_rad,
-            integral_accel_limit_m_s2: self.integral_accel_limit_m_s2,
+    /// The bench's gains: those given, the defaults for the rest.
+    pub fn bench(&self) -> BenchControlParams {
+        let d = BenchControlParams::default();
+        BenchControlParams {
+            altitude_pole_rad_s: self.altitude_pole_rad_s.unwrap_or(d.altitude_pole_rad_s),
+            pitch_pole_rad_s: self.pitch_pole_rad_s.unwrap_or(d.pitch_pole_rad_s),
+            dob_cutoff_rad_s: self.dob_cutoff_rad_s.unwrap_or(d.dob_cutoff_rad_s),
+            pitch_dob_cutoff_rad_s: self
+                .pitch_dob_cutoff_rad_s
+                .unwrap_or(d.pitch_dob_cutoff_rad_s),
         }
     }
 
-    /// The bench controllers' gains.
-    pub fn bench(&self) -> BenchControlParams {
-        BenchControlParams {
-            altitude_pole_rad_s: self.altitude_pole_rad_s,
-            pitch_pole_rad_s: self.pitch_pole_rad_s,
-            dob_cutoff_rad_s: self.dob_cutoff_rad_s,
-            pitch_dob_cutoff_rad_s: self.pitch_dob_cutoff_rad_s,
+    /// The multirotor's gains: those given, the defaults for the rest.
+    pub fn multirotor(&self) -> MultirotorGains {
+        let d = MultirotorGains::default();
+        MultirotorGains {
+            position_pole_rad_s: self.position_pole_rad_s.unwrap_or(d.position_pole_rad_s),
+            altitude_pole_rad_s: self.altitude_pole_rad_s.unwrap_or(d.altitude_pole_rad_s),
+            attitude_pole_rad_s: self.attitude_pole_rad_s.unwrap_or(d.attitude_pole_rad_s),
+            yaw_pole_rad_s: self.yaw_pole_rad_s.unwrap_or(d.yaw_pole_rad_s),
+            max_tilt_rad: self.max_tilt_rad.unwrap_or(d.max_tilt_rad),
+            integral_accel_limit_m_s2: self
+                .integral_accel_limit_m_s2
+                .unwrap_or(d.integral_accel_limit_m_s2),
         }
     }
-}
-impl Default for Control {
-    fn default() -> Self {
-        Self {
-            rate_hz: None,
-            feedback: Feedback::Truth,
-            estimate_feedback_from_s: d_switch(),
-            altitude_pole_rad_s: d_alt_pole(),
-            pitch_pole_rad_s: d_pitch_pole(),
-            dob_cutoff_rad_s: d_dob(),
-            pitch_dob_cutoff_rad_s: 0.0,
-            position_pole_rad_s: d_pos_pole(),
-            attitude_pole_rad_s: d_att_pole(),
-            yaw_pole_rad_s: d_yaw_pole(),
-            max_tilt_rad: d_tilt(),
-            integral_accel_limit_m_s2: d_int_acc(),
-        }
+
+    /// The bench gains given (field name and value), to refuse them on a multirotor.
+    pub(crate) fn bench_only(&self) -> [(&'static str, Option<f64>); 3] {
+        [
+            ("control.pitch_pole_rad_s", self.pitch_pole_rad_s),
+            ("control.dob_cutoff_rad_s", self.dob_cutoff_rad_s),
+            (
+                "control.pitch_dob_cutoff_rad_s",
+                self.pitch_dob_cutoff_rad_s,
+            ),
+        ]
+    }
+
+    /// The multirotor gains given (field name and value), to refuse them on a bench.
+    pub(crate) fn multirotor_only(&self) -> [(&'static str, Option<f64>); 5] {
+        [
+            ("control.position_pole_rad_s", self.position_pole_rad_s),
+            ("control.attitude_pole_rad_s", self.attitude_pole_rad_s),
+            ("control.yaw_pole_rad_s", self.yaw_pole_rad_s),
+            ("control.max_tilt_rad", self.max_tilt_rad),
+            (
+                "control.integral_accel_limit_m_s2",
+                self.integral_accel_limit_m_s2,
+            ),
+        ]
     }
 }
 
 /// One segment of a reference: from `t_s` on, move from the previous value to `value` over
 /// `ramp_s` along a smoothstep (continuous velocity), then hold.
-#[derive(Debug, Clone, Copy, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Segment {
     /// Start of the segment, s.
@@ -291,7 +286,7 @@ pub struct Segment {
 }
 
 /// The bench's reference schedule.
-#[derive(Debug, Clone, Default, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Reference {
     /// Altitude reference segments (start value: `start.z_m`).
@@ -339,74 +334,6 @@ pub fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
         value = s.value;
     }
     0.0
-}
-
-/// `[vehicle.battery]`: the pack the simulation integrates (paper 001's law).
-#[derive(Debug, Clone, Copy, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BatteryWorldSpec {
-    /// The pack's model: `"law"` (paper 001's eq. 20 in differential form, at a nominal
-    /// voltage) or `"circuit"` (an equivalent circuit with a terminal voltage,
-    /// [`crate::power::pack`]).
-    #[serde(default)]
-    pub model: BatteryModel,
-    /// Cells in series.
-    pub cells_series: u32,
-    /// Cells in parallel (the circuit model).
-    #[serde(default = "d_one_u")]
-    pub cells_parallel: u32,
-    /// Terminal voltage a cell may fall to under load (the circuit model), V.
-    #[serde(default = "d_cutoff_v")]
-    pub cutoff_cell_v: f64,
-    /// State of charge at the start (the circuit model).
-    #[serde(default = "d_one_f")]
-    pub initial_soc: f64,
-    /// Nominal capacity, Ah.
-    pub capacity_ah: f64,
-    /// Nominal voltage, V (default 3.7 V a cell).
-    #[serde(default)]
-    pub nominal_voltage_v: Option<f64>,
-    /// Discharge fraction K.
-    #[serde(default = "d_k")]
-    pub discharge_fraction: f64,
-    /// Fraction of charging power stored.
-    #[serde(default = "d_eta_c")]
-    pub charge_efficiency: f64,
-    /// Highest state of charge charging reaches.
-    #[serde(default = "d_one_f")]
-    pub soc_ceiling: f64,
-    /// Pack temperature for eqs. (21)–(25), °C.
-    #[serde(default = "d_temp")]
-    pub temperature_c: f64,
-}
-fn d_k() -> f64 {
-    0.8
-}
-fn d_one_u() -> u32 {
-    1
-}
-fn d_cutoff_v() -> f64 {
-    3.0
-}
-
-/// `[vehicle.battery] model`.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BatteryModel {
-    /// Paper 001's discharge law.
-    #[default]
-    Law,
-    /// The equivalent circuit.
-    Circuit,
-}
-fn d_eta_c() -> f64 {
-    0.9
-}
-fn d_one_f() -> f64 {
-    1.0
-}
-fn d_temp() -> f64 {
-    23.0
 }
 
 #[cfg(test)]

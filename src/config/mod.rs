@@ -3,11 +3,12 @@
 //! fixed joints.
 
 pub mod entry;
+pub mod faults;
 pub mod lump;
 pub mod model;
 pub mod overrides;
-pub mod toml_util;
 mod validate;
+pub mod vehicle;
 mod warnings;
 pub mod world;
 

@@ -7,61 +7,67 @@
 //! ignores — can be applied to the multibody joints by the simulation.
 
 use crate::aero::{GroundEffect, Propeller};
-use crate::config::toml_util;
 use crate::drive::motor::{EscParams, MotorParams};
 use crate::error::{Error, Result};
+use crate::util::toml as toml_util;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// What the model is, which decides its controller.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum VehicleKind {
     /// Paper 000's 2-DOF bench: a carriage on a vertical prismatic joint, a beam on a pitch joint.
-    Bench {
-        /// The beam link (its pose gives the pitch).
-        beam_link: String,
-        /// The vertical prismatic joint.
-        lift_joint: String,
-        /// The revolute pitch joint (axis +y).
-        pitch_joint: String,
-        /// Nominal moving mass the controllers are designed on, kg (Table I: 7.0).
-        nominal_mass_kg: f64,
-        /// Nominal pitch inertia the controllers are designed on, kg·m² (Table I: 2.34).
-        nominal_pitch_inertia_kg_m2: f64,
-    },
+    Bench(BenchModel),
     /// A free-flying multirotor with three or more rotors (quadrotor, hexarotor, …).
     #[serde(alias = "quadrotor")]
-    Multirotor {
-        /// The body link (rotors and the receiver are lumped into it).
-        body_link: String,
-        /// Nominal mass, kg.
-        nominal_mass_kg: f64,
-        /// Nominal principal inertia about the centre of mass, kg·m².
-        nominal_inertia_kg_m2: [f64; 3],
-        /// ESC efficiency (electrical power drawn = motor input / this).
-        esc_efficiency: f64,
-        /// Avionics power, W.
-        avionics_power_w: f64,
-    },
+    Multirotor(MultirotorModel),
+}
+
+/// A bench model's joints and the nominal values its controllers are designed on.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BenchModel {
+    /// The beam link (its pose gives the pitch).
+    pub beam_link: String,
+    /// The vertical prismatic joint.
+    pub lift_joint: String,
+    /// The revolute pitch joint (axis +y).
+    pub pitch_joint: String,
+    /// Nominal moving mass the controllers are designed on, kg (Table I: 7.0).
+    pub nominal_mass_kg: f64,
+    /// Nominal pitch inertia the controllers are designed on, kg·m² (Table I: 2.34).
+    pub nominal_pitch_inertia_kg_m2: f64,
+}
+
+/// A multirotor model's body link, nominal values and power figures.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MultirotorModel {
+    /// The body link (rotors and the receiver are lumped into it).
+    pub body_link: String,
+    /// Nominal mass, kg.
+    pub nominal_mass_kg: f64,
+    /// Nominal principal inertia about the centre of mass, kg·m².
+    pub nominal_inertia_kg_m2: [f64; 3],
+    /// ESC efficiency (electrical power drawn = motor input / this).
+    pub esc_efficiency: f64,
+    /// Avionics power, W.
+    pub avionics_power_w: f64,
 }
 
 impl VehicleKind {
     /// The link whose pose is the vehicle's, and the nominal mass and pitch inertia.
     pub fn reference(&self) -> (&str, f64, f64) {
         match self {
-            VehicleKind::Bench {
-                beam_link,
-                nominal_mass_kg,
-                nominal_pitch_inertia_kg_m2,
-                ..
-            } => (beam_link, *nominal_mass_kg, *nominal_pitch_inertia_kg_m2),
-            VehicleKind::Multirotor {
-                body_link,
-                nominal_mass_kg,
-                nominal_inertia_kg_m2,
-                ..
-            } => (body_link, *nominal_mass_kg, nominal_inertia_kg_m2[1]),
+            VehicleKind::Bench(b) => (
+                &b.beam_link,
+                b.nominal_mass_kg,
+                b.nominal_pitch_inertia_kg_m2,
+            ),
+            VehicleKind::Multirotor(m) => {
+                (&m.body_link, m.nominal_mass_kg, m.nominal_inertia_kg_m2[1])
+            }
         }
     }
 }
@@ -237,13 +243,13 @@ impl Model {
             known: known.to_vec(),
         };
         match &self.kind {
-            VehicleKind::Bench {
+            VehicleKind::Bench(BenchModel {
                 beam_link,
                 lift_joint,
                 pitch_joint,
                 nominal_mass_kg,
                 nominal_pitch_inertia_kg_m2,
-            } => {
+            }) => {
                 if !link_names.contains(beam_link) {
                     return Err(unknown("link", beam_link, &link_names));
                 }
@@ -257,13 +263,13 @@ impl Model {
                 positive(*nominal_pitch_inertia_kg_m2)
                     .map_err(|m| side_err("vehicle.nominal_pitch_inertia_kg_m2".into(), m))?;
             }
-            VehicleKind::Multirotor {
+            VehicleKind::Multirotor(MultirotorModel {
                 body_link,
                 nominal_mass_kg,
                 nominal_inertia_kg_m2,
                 esc_efficiency,
                 avionics_power_w,
-            } => {
+            }) => {
                 if !link_names.contains(body_link) {
                     return Err(unknown("link", body_link, &link_names));
                 }
@@ -340,7 +346,7 @@ impl Model {
     /// Total mass of the links that move, kg: every link of a free flyer, all but the fixed
     /// root of a bench.
     pub fn moving_mass_kg(&self) -> f64 {
-        if let VehicleKind::Multirotor { .. } = self.kind {
+        if let VehicleKind::Multirotor(_) = self.kind {
             return self.robot.links.iter().map(|l| l.inertial.mass.value).sum();
         }
         let children: Vec<&str> = self
@@ -363,23 +369,7 @@ impl Model {
     }
 }
 
-/// Positive and finite, or why not.
-pub fn positive(v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be finite and > 0, got {v}"))
-    }
-}
-
-/// Non-negative and finite, or why not.
-pub fn non_negative(v: f64) -> std::result::Result<(), String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("must be finite and ≥ 0, got {v}"))
-    }
-}
+pub use crate::util::check::{non_negative, positive};
 
 /// Mesh formats a recording can show (rerun's `Asset3D`).
 pub const MESH_EXTENSIONS: [&str; 4] = ["stl", "obj", "glb", "gltf"];

@@ -24,7 +24,7 @@ pub fn apply(path: &Path, src: &str, overrides: &[(String, String)]) -> Result<S
     let mut doc: DocumentMut = src.parse().map_err(|e: toml_edit::TomlError| {
         let (line, column) = e
             .span()
-            .map_or((0, 0), |s| super::toml_util::line_col(src, s.start));
+            .map_or((0, 0), |s| crate::util::toml::line_col(src, s.start));
         Error::Toml {
             path: path.to_path_buf(),
             line,

@@ -1,18 +1,30 @@
-//! Validation of one `[[vehicle]]` entry: its values on their own ([`vehicle`]) and against the
-//! kind of its model ([`against_model`]): a bench takes a reference schedule and a start height,
-//! a multirotor a trajectory, a start position and a battery.
+//! Validation of one `[[vehicle]]` entry's values on their own ([`vehicle`]) and of the rotor
+//! names it uses against its model ([`rotor_names`]). What belongs to which kind of vehicle is
+//! decided where the entry is resolved into a typed config ([`super::vehicle`]).
 
 use super::entry::{Feedback, VehicleSpec};
-use super::model::{Model, VehicleKind, non_negative, positive};
-use super::world::World;
-use crate::error::Result;
+use super::model::{Model, non_negative, positive};
+use crate::error::{Error, Result};
+use crate::wpt::link::CoilWorldSpec;
+use std::path::Path;
 
 /// Most vehicles one `[[vehicle]]` entry may make with `count`.
 pub const MAX_COUNT: u32 = 100_000;
 
+/// What an entry's values are checked against: the world's step and coils, and how an error
+/// names the entry's field (file, line, `vehicle[i].field`).
+pub(super) struct WorldFacts<'a> {
+    /// The physics step, s.
+    pub dt_s: f64,
+    /// The world's coils.
+    pub coil: Option<&'a CoilWorldSpec>,
+    /// The error for a field of the entry and why.
+    pub invalid: &'a dyn Fn(&str, String) -> Error,
+}
+
 /// Checks an entry's values.
-pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
-    let err = |f: &str, m: String| w.invalid_vehicle(i, f, m);
+pub(super) fn vehicle(w: &WorldFacts, v: &VehicleSpec) -> Result<()> {
+    let err = |f: &str, m: String| (w.invalid)(f, m);
     let pos = |f: &str, x: f64| positive(x).map_err(|m| err(f, m));
     let nonneg = |f: &str, x: f64| non_negative(x).map_err(|m| err(f, m));
     if v.name.is_empty()
@@ -76,10 +88,10 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
     let c = &v.control;
     if let Some(r) = c.rate_hz {
         pos("control.rate_hz", r)?;
-        if r > 1.0 / w.spec.dt_s + 1e-9 {
+        if r > 1.0 / w.dt_s + 1e-9 {
             return Err(err(
                 "control.rate_hz",
-                format!("must not exceed the physics rate {} Hz", 1.0 / w.spec.dt_s),
+                format!("must not exceed the physics rate {} Hz", 1.0 / w.dt_s),
             ));
         }
     }
@@ -95,14 +107,24 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
             c.integral_accel_limit_m_s2,
         ),
     ] {
-        pos(k, x)?;
+        if let Some(x) = x {
+            pos(k, x)?;
+        }
     }
-    if c.max_tilt_rad >= std::f64::consts::FRAC_PI_2 {
+    if c.max_tilt_rad
+        .is_some_and(|t| t >= std::f64::consts::FRAC_PI_2)
+    {
         return Err(err("control.max_tilt_rad", "must be below π/2".into()));
     }
-    nonneg("control.dob_cutoff_rad_s", c.dob_cutoff_rad_s)?;
-    nonneg("control.pitch_dob_cutoff_rad_s", c.pitch_dob_cutoff_rad_s)?;
-    if !c.estimate_feedback_from_s.is_finite() {
+    for (k, x) in [
+        ("control.dob_cutoff_rad_s", c.dob_cutoff_rad_s),
+        ("control.pitch_dob_cutoff_rad_s", c.pitch_dob_cutoff_rad_s),
+    ] {
+        if let Some(x) = x {
+            nonneg(k, x)?;
+        }
+    }
+    if c.estimate_feedback_from_s.is_some_and(|t| !t.is_finite()) {
         return Err(err(
             "control.estimate_feedback_from_s",
             "must be finite".into(),
@@ -137,11 +159,11 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
         ("sensors.gnss.rate_hz", v.sensors.gnss.map(|s| s.rate_hz)),
     ] {
         if let Some(r) = rate
-            && r * w.spec.dt_s > 1.0 + 1e-9
+            && r * w.dt_s > 1.0 + 1e-9
         {
             return Err(err(
                 name,
-                format!("{r} Hz is faster than the physics step ({} s)", w.spec.dt_s),
+                format!("{r} Hz is faster than the physics step ({} s)", w.dt_s),
             ));
         }
     }
@@ -287,7 +309,7 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
             ));
         }
     }
-    let regulated = w.spec.coil.as_ref().is_some_and(|c| c.inverter.is_some());
+    let regulated = w.coil.as_ref().is_some_and(|c| c.inverter.is_some());
     if let Some(r) = &v.receiver {
         match (r.load_ohm, regulated) {
             (Some(l), _) => pos("receiver.load_ohm", l)?,
@@ -348,7 +370,7 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
                 "offset and rpy must be finite".into(),
             ));
         }
-        if w.spec.coil.is_none() {
+        if w.coil.is_none() {
             return Err(err(
                 "receiver",
                 "a receiver needs the world's [coil] with its [[coil.transmitter]] pads".into(),
@@ -358,15 +380,15 @@ pub(super) fn vehicle(w: &World, i: usize, v: &VehicleSpec) -> Result<()> {
     Ok(())
 }
 
-/// Checks an entry against its model's kind and rotor names.
-pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> Result<()> {
-    let err = |f: &str, msg: &str| w.invalid_vehicle(i, f, msg.to_string());
+/// Checks the rotor names an entry uses against its model's (the kind is checked where the
+/// entry is resolved, [`super::vehicle`]).
+pub(super) fn rotor_names(path: &Path, v: &VehicleSpec, m: &Model) -> Result<()> {
     for f in &v.faults {
         if let Some(name) = f.kind.rotor()
             && !m.rotors.iter().any(|r| r.link == name)
         {
             return Err(crate::error::Error::UnknownName {
-                path: w.path.clone(),
+                path: path.to_path_buf(),
                 kind: "rotor (in a fault)",
                 name: name.to_string(),
                 known: m.rotors.iter().map(|r| r.link.clone()).collect(),
@@ -376,71 +398,11 @@ pub(super) fn against_model(w: &World, i: usize, v: &VehicleSpec, m: &Model) -> 
     for name in v.aero.ground_effect.keys() {
         if !m.rotors.iter().any(|r| &r.link == name) {
             return Err(crate::error::Error::UnknownName {
-                path: w.path.clone(),
+                path: path.to_path_buf(),
                 kind: "rotor (in aero.ground_effect)",
                 name: name.clone(),
                 known: m.rotors.iter().map(|r| r.link.clone()).collect(),
             });
-        }
-    }
-    match m.kind {
-        VehicleKind::Bench { .. } => {
-            if v.start.position_m.is_some() || v.start.yaw_rad.is_some() {
-                return Err(err(
-                    "start",
-                    "a bench starts from `z_m` and `pitch_rad` (it is fixed to the world)",
-                ));
-            }
-            if v.trajectory.is_some() {
-                return Err(err(
-                    "trajectory",
-                    "a bench follows a `[vehicle.reference]`, not a trajectory",
-                ));
-            }
-            if v.battery
-                .is_some_and(|b| b.model != crate::config::entry::BatteryModel::Circuit)
-            {
-                return Err(err(
-                    "battery",
-                    "a bench is powered from the mains; the pack it may carry (charged by its \
-                     receiver) is a model = \"circuit\" pack",
-                ));
-            }
-            if v.count.is_some_and(|c| c > 1) {
-                return Err(err("count", "a bench is fixed to the world: one per entry"));
-            }
-            if v.sensors.any() || v.ekf.enabled || !v.faults.is_empty() {
-                return Err(err(
-                    "sensors",
-                    "navigation sensors, the navigation filter and faults are a multirotor's",
-                ));
-            }
-            if v.control.feedback == Feedback::Ekf {
-                return Err(err(
-                    "control.feedback",
-                    "a bench closes its loops on \"truth\" or \"estimate\"",
-                ));
-            }
-        }
-        VehicleKind::Multirotor { .. } => {
-            if v.start.z_m.is_some() || v.start.pitch_rad.is_some() {
-                return Err(err(
-                    "start",
-                    "a multirotor starts from `position_m` and `yaw_rad`",
-                ));
-            }
-            if !(v.reference.z.is_empty() && v.reference.pitch.is_empty()) {
-                return Err(err(
-                    "reference",
-                    "a multirotor follows a `[vehicle.trajectory]`, not a reference schedule",
-                ));
-            }
-            if v.trajectory.is_none() && v.start.position_m.is_none() {
-                return Err(err(
-                    "start.position_m",
-                    "a multirotor without a trajectory needs a start position (it holds it)",
-                ));
-            }
         }
     }
     Ok(())

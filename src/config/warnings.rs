@@ -3,9 +3,9 @@
 //! motor's current time constant, a pad whose windings lie inside the ground. Each names the
 //! field (with its line when the world has one), its value and the limit.
 
-use super::model::VehicleKind;
-use super::toml_util;
+use super::vehicle::VehicleConfig;
 use super::world::World;
+use crate::util::toml as toml_util;
 use std::path::PathBuf;
 
 /// Most sub-steps a motor takes per physics step (see [`crate::drive::motor`]).
@@ -54,17 +54,16 @@ impl World {
             };
             let rate_hz = entry.control.rate_hz.unwrap_or(1.0 / self.spec.dt_s);
             let nyquist_rad_s = std::f64::consts::PI * rate_hz;
-            let c = &entry.control;
-            let poles: &[(&str, f64)] = match v.model.kind {
-                VehicleKind::Bench { .. } => &[
-                    ("altitude_pole_rad_s", c.altitude_pole_rad_s),
-                    ("pitch_pole_rad_s", c.pitch_pole_rad_s),
+            let poles: &[(&str, f64)] = match &v.config {
+                VehicleConfig::Bench(b) => &[
+                    ("altitude_pole_rad_s", b.gains.altitude_pole_rad_s),
+                    ("pitch_pole_rad_s", b.gains.pitch_pole_rad_s),
                 ],
-                VehicleKind::Multirotor { .. } => &[
-                    ("altitude_pole_rad_s", c.altitude_pole_rad_s),
-                    ("position_pole_rad_s", c.position_pole_rad_s),
-                    ("attitude_pole_rad_s", c.attitude_pole_rad_s),
-                    ("yaw_pole_rad_s", c.yaw_pole_rad_s),
+                VehicleConfig::Multirotor(m) => &[
+                    ("altitude_pole_rad_s", m.gains.altitude_pole_rad_s),
+                    ("position_pole_rad_s", m.gains.position_pole_rad_s),
+                    ("attitude_pole_rad_s", m.gains.attitude_pole_rad_s),
+                    ("yaw_pole_rad_s", m.gains.yaw_pole_rad_s),
                 ],
             };
             for (name, pole) in poles {

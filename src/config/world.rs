@@ -2,10 +2,11 @@
 //! their validation with file:line errors, the expansion of `count`/`grid` into a fleet, and
 //! loading each distinct model once.
 
-use super::entry::{DEFAULT_BENCH_Z_M, Grid, Start, VehicleSpec};
+use super::entry::{Grid, Start, VehicleSpec};
 use super::model::{Model, VehicleKind};
-use super::toml_util;
+use super::vehicle::VehicleConfig;
 use crate::error::{Error, Result};
+use crate::util::toml as toml_util;
 use crate::wpt::link::CoilWorldSpec;
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -237,8 +238,10 @@ pub struct VehicleEntry {
     pub name: String,
     /// Index of the `[[vehicle]]` entry it came from.
     pub entry_index: usize,
-    /// The entry, offset to this vehicle's grid cell.
+    /// The entry as written (the grid offset is in `config`).
     pub spec: VehicleSpec,
+    /// The entry resolved for its model's kind, offset to this vehicle's grid cell.
+    pub config: VehicleConfig,
     /// Its grid offset, m.
     pub offset_m: [f64; 3],
     /// The loaded model.
@@ -346,7 +349,7 @@ impl World {
         if let Some(v) = self
             .vehicles
             .iter()
-            .find(|v| !matches!(v.model.kind, VehicleKind::Multirotor { .. }))
+            .find(|v| !matches!(v.model.kind, VehicleKind::Multirotor(_)))
         {
             return Err(self.invalid(
                 "vehicle",
@@ -400,7 +403,7 @@ impl World {
                     let (_, owner) = v.stream_key(self);
                     e.streams = Some((seed, owner.to_string()));
                     e.name = format!("{}#{i}", v.name);
-                    offset_multirotor(&mut e.spec, offset(i));
+                    e.config.shift_m(offset(i));
                     e.offset_m = add(e.offset_m, offset(i));
                     e
                 })
@@ -526,7 +529,13 @@ impl World {
             return Err(e);
         }
         for (i, v) in s.vehicles.iter().enumerate() {
-            super::validate::vehicle(self, i, v)?;
+            let invalid = |f: &str, m: String| self.invalid_vehicle(i, f, m);
+            let facts = super::validate::WorldFacts {
+                dt_s: s.dt_s,
+                coil: s.coil.as_ref(),
+                invalid: &invalid,
+            };
+            super::validate::vehicle(&facts, v)?;
         }
         Ok(())
     }
@@ -556,7 +565,7 @@ impl World {
                     m
                 }
             };
-            super::validate::against_model(self, i, v, &model)?;
+            super::validate::rotor_names(&self.path, v, &model)?;
             let count = v.count.unwrap_or(1);
             let grid = v.grid.unwrap_or_else(|| Grid::default_for(count));
             for k in 1..=count {
@@ -576,14 +585,13 @@ impl World {
                     ));
                 }
                 let offset_m = grid.offset_m(k);
-                let mut spec = v.clone();
-                if let VehicleKind::Multirotor { .. } = model.kind {
-                    offset_multirotor(&mut spec, offset_m);
-                }
+                let config = super::vehicle::resolve(v, &model, offset_m)
+                    .map_err(|(field, m)| self.invalid_vehicle(i, &field, m))?;
                 out.push(VehicleEntry {
                     name,
                     entry_index: i,
-                    spec,
+                    spec: v.clone(),
+                    config,
                     offset_m,
                     model: model.clone(),
                     streams: None,
@@ -592,32 +600,6 @@ impl World {
         }
         Ok(out)
     }
-}
-
-fn offset_multirotor(spec: &mut VehicleSpec, d: [f64; 3]) {
-    let add = |p: [f64; 3]| [p[0] + d[0], p[1] + d[1], p[2] + d[2]];
-    if let Some(t) = spec.trajectory.as_mut() {
-        for w in &mut t.waypoints {
-            w.position_m = add(w.position_m);
-        }
-    }
-    let first = spec
-        .trajectory
-        .as_ref()
-        .and_then(|t| t.waypoints.first())
-        .map(|w| w.position_m);
-    spec.start.position_m = match spec.start.position_m {
-        Some(p) => Some(add(p)),
-        None => first,
-    };
-}
-
-/// The bench start height and pitch of an entry.
-pub fn bench_start(start: &Start) -> (f64, f64) {
-    (
-        start.z_m.unwrap_or(DEFAULT_BENCH_Z_M),
-        start.pitch_rad.unwrap_or(0.0),
-    )
 }
 
 fn refuse_legacy_form(path: &Path, source: &str) -> Result<()> {

@@ -46,6 +46,21 @@ pub struct MultirotorGains {
     pub integral_accel_limit_m_s2: f64,
 }
 
+impl Default for MultirotorGains {
+    /// The shipped quadrotor's gains: position 2, altitude 10 (paper 000's altitude pole),
+    /// attitude 20 and yaw 5 rad/s, a 0.35 rad tilt limit, integrals up to 2 m/s².
+    fn default() -> Self {
+        Self {
+            position_pole_rad_s: 2.0,
+            altitude_pole_rad_s: 10.0,
+            attitude_pole_rad_s: 20.0,
+            yaw_pole_rad_s: 5.0,
+            max_tilt_rad: 0.35,
+            integral_accel_limit_m_s2: 2.0,
+        }
+    }
+}
+
 /// The state the controller closes on.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct MultirotorState {

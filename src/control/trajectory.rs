@@ -21,7 +21,7 @@ pub struct Waypoint {
 }
 
 /// `[vehicle.trajectory]` of a multirotor.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrajectorySpec {
     /// The lap's waypoints (the lap starts from the first).

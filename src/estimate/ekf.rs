@@ -21,7 +21,7 @@
 //! `control.estimate_feedback_from_s` (the take-off and the estimator's own transient); its covariance is the plane fit's
 //! `(AᵀA)⁻¹` times the per-rotor height variance `current_height_std_m²`.
 
-use crate::drive::imu::{ImuReading, ImuSpec};
+use crate::sensors::imu::{ImuReading, ImuSpec};
 use rapier3d::na::{Matrix3, SMatrix, SVector, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
@@ -54,8 +54,8 @@ pub struct EkfSpec {
     #[serde(default)]
     pub currents: bool,
     /// 1σ of one rotor's current-based height, m (the plane fit turns it into the covariance of
-    /// height, roll and pitch). Default 2 mm: the quadrotor's noise study (README § Flight in
-    /// wind) gives 0.95 mm a rotor at 0.1 A of current noise (9.5 mm per ampere), doubled for
+    /// height, roll and pitch). Default 2 mm: the quadrotor's noise study (the guide's "Air and
+    /// sensors" chapter) gives 0.95 mm a rotor at 0.1 A of current noise (9.5 mm per ampere), doubled for
     /// the correlation of the RLS output between two fusions.
     #[serde(default = "d_current_std")]
     pub current_height_std_m: f64,

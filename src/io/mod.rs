@@ -4,12 +4,14 @@
 #[cfg(feature = "rerun")]
 pub mod blueprint;
 pub mod columns;
+pub mod coupling;
 pub mod csv;
-#[cfg(feature = "cli")]
+#[cfg(feature = "plot")]
 pub(crate) mod fonts;
 pub mod metrics;
-#[cfg(feature = "cli")]
+#[cfg(feature = "plot")]
 pub mod plot;
+mod progress;
 #[cfg(feature = "rerun")]
 pub mod record;
 pub mod run;

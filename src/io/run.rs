@@ -12,6 +12,7 @@ use super::metrics::multirotor::{LapConfig, MultirotorAccumulator};
 use super::metrics::{FleetTotals, VehicleMetrics, WorldMetrics};
 use crate::config::world::World;
 use crate::error::{Error, Result};
+use crate::io::progress::Progress;
 use crate::sim::{SampleRef, Simulation, Vehicle};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -202,7 +203,11 @@ fn run_built(
         .collect();
     let spec = &world.spec;
     let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
-    let bar = progress_bar(opts.progress, total_steps);
+    let bar = Progress::new(
+        opts.progress,
+        total_steps,
+        "{bar:40} {pos}/{len} steps {per_sec} eta {eta}",
+    );
     let dec = u64::from(spec.output.decimation);
     #[cfg(feature = "rerun")]
     let rec_dec = u64::from(spec.output.record_decimation);
@@ -331,16 +336,4 @@ fn world_metrics(
         coupling_tables_from_disk: count(TableSource::Disk),
         coupling_tables_from_memory: count(TableSource::Memory),
     }
-}
-
-fn progress_bar(on: bool, total: u64) -> indicatif::ProgressBar {
-    if !on {
-        return indicatif::ProgressBar::hidden();
-    }
-    let b = indicatif::ProgressBar::new(total);
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps {per_sec} eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    b
 }

@@ -4,8 +4,32 @@
 
 use super::battery::Battery;
 use super::pack::{Pack, PackFault};
-use crate::wpt::charger::BatteryView;
-use crate::wpt::link::LinkSample;
+use serde::Deserialize;
+
+/// What a regulated charger needs of the battery: its Thevenin source and the vehicle's own load.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BatteryView {
+    /// Open-circuit voltage less the RC pair's voltage, V.
+    pub source_v: f64,
+    /// Open-circuit voltage, V.
+    pub ocv_v: f64,
+    /// Series resistance, Ω.
+    pub r0_ohm: f64,
+    /// Current the vehicle's load draws from the terminals, A.
+    pub load_a: f64,
+    /// Cells in series.
+    pub cells_series: u32,
+}
+
+/// What the charging link delivers to the pack over a step: the power into the battery (what
+/// paper 001's law takes) and the charger's output current (what the circuit takes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct ChargeInput {
+    /// Power delivered to the battery's terminals, W.
+    pub received_w: f64,
+    /// Charger output current into the pack (charging positive), A.
+    pub charge_current_a: f64,
+}
 
 /// A vehicle's pack and its never-charged twin.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,16 +74,17 @@ impl Onboard {
         }
     }
 
-    /// Advances `dt_s` with the load drawing `draw_w` and the link's last evaluation.
+    /// Advances `dt_s` with the load drawing `draw_w` and the charge the link delivers (none
+    /// without a receiver).
     pub fn step(
         &mut self,
         draw_w: f64,
-        link: Option<&LinkSample>,
+        charge: Option<ChargeInput>,
         dt_s: f64,
     ) -> Result<(), PackFault> {
         match self {
             Onboard::Law { pack, twin } => {
-                let received = link.map_or(0.0, |l| l.power.load_w);
+                let received = charge.map_or(0.0, |c| c.received_w);
                 pack.step(draw_w - received, dt_s);
                 twin.step(draw_w, dt_s);
                 Ok(())
@@ -71,9 +96,7 @@ impl Onboard {
                 ledger_j,
                 ..
             } => {
-                let i_ch = link
-                    .and_then(|l| l.chain)
-                    .map_or(0.0, |c| c.i_charge_a.max(0.0));
+                let i_ch = charge.map_or(0.0, |c| c.charge_current_a.max(0.0));
                 pack.step(draw_w, i_ch, dt_s)?;
                 if dt_s > 0.0 {
                     ledger_j[0] += draw_w * dt_s;
@@ -134,8 +157,7 @@ impl Onboard {
     }
 
     /// A pack of `[vehicle.battery]` and its never-charged twin.
-    pub fn from_spec(b: &crate::config::entry::BatteryWorldSpec) -> Self {
-        use crate::config::entry::BatteryModel;
+    pub fn from_spec(b: &BatteryWorldSpec) -> Self {
         match b.model {
             BatteryModel::Law => {
                 let law = super::battery::DischargeLaw::lipo(b.cells_series, b.temperature_c);
@@ -176,4 +198,72 @@ impl Onboard {
             Onboard::Circuit { ledger_j, .. } => *ledger_j,
         }
     }
+}
+
+/// `[vehicle.battery]`: the pack the simulation integrates (paper 001's law).
+#[derive(Debug, Clone, Copy, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BatteryWorldSpec {
+    /// The pack's model: `"law"` (paper 001's eq. 20 in differential form, at a nominal
+    /// voltage) or `"circuit"` (an equivalent circuit with a terminal voltage,
+    /// [`crate::power::pack`]).
+    #[serde(default)]
+    pub model: BatteryModel,
+    /// Cells in series.
+    pub cells_series: u32,
+    /// Cells in parallel (the circuit model).
+    #[serde(default = "d_one_u")]
+    pub cells_parallel: u32,
+    /// Terminal voltage a cell may fall to under load (the circuit model), V.
+    #[serde(default = "d_cutoff_v")]
+    pub cutoff_cell_v: f64,
+    /// State of charge at the start (the circuit model).
+    #[serde(default = "d_one_f")]
+    pub initial_soc: f64,
+    /// Nominal capacity, Ah.
+    pub capacity_ah: f64,
+    /// Nominal voltage, V (default 3.7 V a cell).
+    #[serde(default)]
+    pub nominal_voltage_v: Option<f64>,
+    /// Discharge fraction K.
+    #[serde(default = "d_k")]
+    pub discharge_fraction: f64,
+    /// Fraction of charging power stored.
+    #[serde(default = "d_eta_c")]
+    pub charge_efficiency: f64,
+    /// Highest state of charge charging reaches.
+    #[serde(default = "d_one_f")]
+    pub soc_ceiling: f64,
+    /// Pack temperature for eqs. (21)–(25), °C.
+    #[serde(default = "d_temp")]
+    pub temperature_c: f64,
+}
+fn d_k() -> f64 {
+    0.8
+}
+fn d_one_u() -> u32 {
+    1
+}
+fn d_cutoff_v() -> f64 {
+    3.0
+}
+
+/// `[vehicle.battery] model`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BatteryModel {
+    /// Paper 001's discharge law.
+    #[default]
+    Law,
+    /// The equivalent circuit.
+    Circuit,
+}
+fn d_eta_c() -> f64 {
+    0.9
+}
+fn d_one_f() -> f64 {
+    1.0
+}
+fn d_temp() -> f64 {
+    23.0
 }

@@ -1,9 +1,9 @@
 //! Vehicle files for paper 001's sizing (`models/vehicles/*.toml`): platform, propeller, drive
 //! efficiency, optional battery and atmosphere, plus the paper's measured values.
 
-use crate::config::toml_util;
 use crate::error::{Error, Result};
 use crate::power::battery::DischargeLaw;
+use crate::util::toml as toml_util;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
@@ -244,8 +244,7 @@ impl Vehicle {
             field: field.to_string(),
             message,
         };
-        let pos =
-            |field: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(field, m));
+        let pos = |field: &str, v: f64| crate::util::check::positive(v).map_err(|m| err(field, m));
         let f = &self.file;
         if f.vehicle.rotors == 0 {
             return Err(err("vehicle.rotors", "must be ≥ 1".into()));
@@ -274,7 +273,7 @@ impl Vehicle {
                 ));
             }
         }
-        crate::config::model::non_negative(f.vehicle.avionics_power_w)
+        crate::util::check::non_negative(f.vehicle.avionics_power_w)
             .map_err(|m| err("vehicle.avionics_power_w", m))?;
         for (k, v) in [
             ("vehicle.dihedral_deg", f.vehicle.dihedral_deg),

@@ -1,5 +1,5 @@
-//! The simulation: one rapier world for every vehicle, and one `step()` in the order of
-//! DESIGN.md — per vehicle estimate and control (at its control rate, held in between) and
+//! The simulation: one rapier world for every vehicle, and one `step()` in this order: per
+//! vehicle estimate and control (at its control rate, held in between) and
 //! actuate (motors over dt, ground-effect thrust); the forces onto the bodies; one rapier
 //! step for the whole world (contacts that involve a vehicle become events); per vehicle the
 //! divergence check, sense (poses, rotor rays against the static geometry, current sensors),
@@ -14,6 +14,7 @@
 //! other; rotor rays see the static geometry only.
 
 pub mod contacts;
+pub(crate) mod groups;
 mod scene;
 mod team;
 pub mod vehicle;
@@ -33,27 +34,7 @@ use rayon::prelude::*;
 use scene::Scene;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use vehicle::{Mode, StepCtx};
-
-/// Collision groups: static geometry and vehicles.
-pub(crate) mod groups {
-    use rapier3d::prelude::*;
-
-    /// Group of the world's static geometry (ground, boxes, pad housings).
-    pub(crate) const WORLD: Group = Group::GROUP_1;
-    /// Group of vehicle colliders.
-    pub(crate) const VEHICLE: Group = Group::GROUP_2;
-
-    /// Static colliders touch everything.
-    pub(crate) fn statics() -> InteractionGroups {
-        InteractionGroups::new(WORLD, Group::ALL, InteractionTestMode::And)
-    }
-
-    /// Vehicle colliders touch the statics and other vehicles.
-    pub(crate) fn vehicles() -> InteractionGroups {
-        InteractionGroups::new(VEHICLE, WORLD | VEHICLE, InteractionTestMode::And)
-    }
-}
+use vehicle::stage::{Mode, StepCtx};
 
 /// Vehicles from which the per-vehicle stages run on the pool.
 const PARALLEL_MIN_VEHICLES: usize = 8;
@@ -130,18 +111,18 @@ impl Simulation {
             world_path: world.path.clone(),
             wakes: Vec::new(),
             wake_order: Vec::new(),
-            wake_every: ((vehicle::WAKE_EVERY_S / world.spec.dt_s).round() as u64).max(1),
+            wake_every: ((vehicle::stage::WAKE_EVERY_S / world.spec.dt_s).round() as u64).max(1),
         };
         if world.spec.downwash && sim.vehicles.len() > 1 {
             sim.wakes = vec![Default::default(); sim.vehicles.len()];
             sim.wake_order = (0..sim.vehicles.len() as u32).collect();
         }
-        sim.start();
+        sim.start()?;
         Ok(sim)
     }
 
     /// Spins every vehicle up to hover and takes the first samples.
-    fn start(&mut self) {
+    fn start(&mut self) -> Result<()> {
         let weights: Vec<f64> = self
             .vehicles
             .iter()
@@ -155,8 +136,9 @@ impl Simulation {
             0,
         );
         for (v, w) in self.vehicles.iter_mut().zip(weights) {
-            v.start(w, &ctx);
+            v.start(w, &ctx)?;
         }
+        Ok(())
     }
 
     /// Runs the per-vehicle stages on `threads` threads when there are enough vehicles to share

@@ -9,8 +9,8 @@
 //! With many (a row of pads, a packed batch of worlds) the shapes are binned on a grid of their
 //! footprints in x–y, and a ray tests only the shapes of the cells its path crosses.
 
-use super::groups;
 use crate::config::world::WorldSpec;
+use crate::sim::groups;
 use crate::wpt::link::Pads;
 use rapier3d::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d::parry::query::{Ray, RayCast};

@@ -102,7 +102,7 @@ pub fn table_key(tx: &Coil, rx: &Coil, axes: &[Axis; 3]) -> u64 {
         }
     }
     push_axes(&mut bytes, axes);
-    crate::drive::sensor::fnv1a64(&bytes)
+    crate::util::hash::fnv1a64(&bytes)
 }
 
 fn file_of(dir: &Path, key: u64) -> PathBuf {
@@ -120,7 +120,7 @@ fn encode(key: u64, table: &MutualTable) -> Vec<u8> {
     for v in values {
         push_f64(&mut b, *v);
     }
-    let sum = crate::drive::sensor::fnv1a64(&b);
+    let sum = crate::util::hash::fnv1a64(&b);
     b.extend_from_slice(&sum.to_le_bytes());
     b
 }
@@ -129,7 +129,7 @@ fn encode(key: u64, table: &MutualTable) -> Vec<u8> {
 fn decode(bytes: &[u8], key: u64, axes: &[Axis; 3]) -> Option<MutualTable> {
     let body_len = bytes.len().checked_sub(8)?;
     let (body, sum) = bytes.split_at(body_len);
-    if crate::drive::sensor::fnv1a64(body).to_le_bytes() != sum {
+    if crate::util::hash::fnv1a64(body).to_le_bytes() != sum {
         return None;
     }
     let mut expected = Vec::with_capacity(100);

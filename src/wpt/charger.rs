@@ -28,6 +28,7 @@
 //! Each receiver sees each pad as if the other receivers were absent (a pad shared by two
 //! vehicles at once is modelled twice).
 
+pub use crate::power::onboard::BatteryView;
 use rapier3d::na::Complex;
 use serde::{Deserialize, Serialize};
 
@@ -198,21 +199,6 @@ impl ChargerMode {
     pub fn code(self) -> u8 {
         self as u8
     }
-}
-
-/// What the charger needs of the battery: its Thevenin source and the vehicle's own load.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct BatteryView {
-    /// Open-circuit voltage less the RC pair's voltage, V.
-    pub source_v: f64,
-    /// Open-circuit voltage, V.
-    pub ocv_v: f64,
-    /// Series resistance, Ω.
-    pub r0_ohm: f64,
-    /// Current the vehicle's load draws from the terminals, A.
-    pub load_a: f64,
-    /// Cells in series.
-    pub cells_series: u32,
 }
 
 /// One evaluation of the chain: the state and every element's power.

@@ -9,8 +9,8 @@
 //! and the tilt about the receiver's own y axis through its centre (positive tilting its normal
 //! towards +x).
 
-use crate::config::toml_util;
 use crate::error::{Error, Result};
+use crate::util::toml as toml_util;
 use crate::wpt::inductance::{
     loop_self_inductance, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
 };
@@ -187,7 +187,7 @@ impl Coil {
 
     /// Builds a coil from its description; `err` makes the error for a field.
     pub fn build(path: &Path, spec: CoilSpec, err: &dyn Fn(&str, String) -> Error) -> Result<Self> {
-        let pos = |f: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(f, m));
+        let pos = |f: &str, v: f64| crate::util::check::positive(v).map_err(|m| err(f, m));
         if spec.turns_radial == 0 {
             return Err(err("turns_radial", "must be ≥ 1".into()));
         }

@@ -1,46 +1,12 @@
-//! The coupling curve: k, M and η_max of a world's first transmitter and a vehicle's receiver
-//! over a range of gaps at a fixed offset and tilt, and — on a regulated link — the chain's
-//! steady operating point at each (what `dronecoil coupling` prints and the Python package's
-//! `coupling()` returns).
+//! The coupling curve of two coils: k, M and η_max over a range of gaps at a fixed offset and
+//! tilt, and — on a regulated link — the chain's steady operating point at each. The curve over
+//! a world's transmitter and a vehicle's receiver (what `dronecoil coupling` prints and the
+//! Python package's `coupling()` returns) is [`crate::io::coupling`].
 
 use super::charger::{BatteryView, ChainSample, ChargerSpec, CoilData, InverterSpec, PadState};
 use super::circuit;
 use super::coil::{Coil, mutual, pose};
-use crate::config::world::World;
-use crate::error::{Error, Result};
-use crate::power::onboard::Onboard;
 use serde::Serialize;
-
-/// The coils and the drive of a curve.
-#[derive(Debug, Clone, Serialize)]
-pub struct CouplingCurve {
-    /// The vehicle whose receiver was used.
-    pub vehicle: String,
-    /// The transmitter's coil name.
-    pub transmitter: String,
-    /// The receiver's coil name.
-    pub receiver: String,
-    /// Self-inductances, H.
-    pub l1_h: f64,
-    /// Receiver self-inductance, H.
-    pub l2_h: f64,
-    /// Quality factors at the operating frequency.
-    pub q1: f64,
-    /// Receiver quality factor.
-    pub q2: f64,
-    /// Operating frequency, Hz.
-    pub frequency_hz: f64,
-    /// The regulated drive (`[coil.inverter]`), if the world has one.
-    pub inverter: Option<InverterSpec>,
-    /// The receiver's charger on a regulated link.
-    pub charger: Option<ChargerSpec>,
-    /// The unregulated link's load, Ω, and drive voltage, V.
-    pub load_ohm: Option<f64>,
-    /// The transmitter's drive voltage on an unregulated link, V.
-    pub drive_voltage_v: Option<f64>,
-    /// One point per gap.
-    pub points: Vec<CouplingPoint>,
-}
 
 /// One gap of a curve.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -69,59 +35,47 @@ pub struct CouplingPoint {
     pub eta_chain: Option<f64>,
 }
 
-/// The curve of `world`'s first transmitter and `vehicle`'s receiver (default: the first
-/// vehicle with one) at each of `gaps_m`.
-pub fn coupling_curve(
-    world: &World,
-    vehicle: Option<&str>,
+/// How the transmitter is driven and the receiver loaded.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CurveDrive {
+    /// The regulated chain: the pad's inverter, the receiver's charger, the detection threshold
+    /// `k_on`, and the battery it charges (a pack at its nominal 3.7 V a cell when `None`).
+    Regulated {
+        /// The pad's inverter.
+        inverter: InverterSpec,
+        /// The receiver's charger.
+        charger: ChargerSpec,
+        /// Coupling below which the pad stays off.
+        k_on: f64,
+        /// The battery being charged, at rest.
+        battery: Option<BatteryView>,
+    },
+    /// The paper's unregulated link: a voltage source on the transmitter, a resistor on the
+    /// receiver (NaN where the world gives none).
+    Unregulated {
+        /// Drive voltage (RMS), V.
+        voltage_v: f64,
+        /// Load resistance, Ω.
+        load_ohm: f64,
+    },
+}
+
+/// The curve of transmitter `tx` and receiver `rx` at each of `gaps_m`, at lateral offset
+/// `offset_m` along the transmitter's x axis and receiver tilt `tilt_rad` about its y axis.
+pub fn coil_curve(
+    tx: &Coil,
+    rx: &Coil,
+    drive: CurveDrive,
     gaps_m: &[f64],
     offset_m: f64,
     tilt_rad: f64,
-) -> Result<CouplingCurve> {
-    let bad = |field: &str, m: String| Error::invalid(&world.path, field, m);
-    let entry = match vehicle {
-        Some(name) => world.vehicle(name).ok_or_else(|| {
-            let known: Vec<&str> = world.vehicles.iter().map(|v| v.name.as_str()).collect();
-            bad(
-                "vehicle",
-                format!("no vehicle `{name}` (known: {})", known.join(", ")),
-            )
-        })?,
-        None => world
-            .vehicles
-            .iter()
-            .find(|v| v.spec.receiver.is_some())
-            .ok_or_else(|| bad("vehicle", "no vehicle has a [vehicle.receiver]".into()))?,
-    };
-    let receiver = entry.spec.receiver.as_ref().ok_or_else(|| {
-        bad(
-            "vehicle.receiver",
-            format!("vehicle `{}` has no [vehicle.receiver]", entry.name),
-        )
-    })?;
-    let spec = (world.spec.coil.as_ref()).ok_or_else(|| bad("coil", "no [coil]".into()))?;
-    let t = (spec.transmitter.first())
-        .ok_or_else(|| bad("coil.transmitter", "no [[coil.transmitter]]".into()))?;
-    if !(offset_m.is_finite() && tilt_rad.is_finite()) {
-        return Err(bad("offset_m", "offset and tilt must be finite".into()));
-    }
-    if let Some(g) = gaps_m.iter().find(|g| !g.is_finite() || **g <= 0.0) {
-        return Err(bad(
-            "gap_m",
-            format!("gaps must be positive and finite, got {g}"),
-        ));
-    }
-    let dir = world.base_dir();
-    let tx = Coil::load(&dir.join(&t.file))?;
-    let rx = Coil::load(&dir.join(&receiver.file))?;
+) -> Vec<CouplingPoint> {
     let (q1, q2) = (tx.quality(), rx.quality());
     let l12 = (tx.inductance_h * rx.inductance_h).sqrt();
-    let charger = spec.inverter.map(|_| receiver.charger.unwrap_or_default());
-    let pack = entry.spec.battery.as_ref().map(Onboard::from_spec);
-    let points = gaps_m
+    gaps_m
         .iter()
         .map(|&gap_m| {
-            let m = mutual(&tx, &rx, &pose(gap_m, offset_m, tilt_rad));
+            let m = mutual(tx, rx, &pose(gap_m, offset_m, tilt_rad));
             let k = (m / l12).abs();
             let mut p = CouplingPoint {
                 gap_m,
@@ -136,64 +90,61 @@ pub fn coupling_curve(
                 chain: None,
                 eta_chain: None,
             };
-            if let (Some(inv), Some(ch)) = (spec.inverter, charger) {
-                let s = regulated_point(inv, ch, spec.k_on, pack.as_ref(), &tx, &rx, m);
-                p.p_load_w = s.p_battery_in_w;
-                p.eta_chain = Some(if s.p_bus_w > 0.0 {
-                    s.p_battery_in_w / s.p_bus_w
-                } else {
-                    0.0
-                });
-                p.chain = Some(s);
-            } else {
-                let out = circuit::solve(
-                    &[circuit::Drive {
-                        mutual_h: m,
-                        voltage_v: t.drive_voltage_v.unwrap_or(f64::NAN),
-                        r1_ohm: tx.spec.resistance_ohm,
-                    }],
-                    rx.omega_rad_s,
-                    rx.spec.resistance_ohm,
-                    receiver.load_ohm.unwrap_or(f64::NAN),
-                );
-                p.p_load_w = out.load_w;
-                p.eta_at_load = Some(out.efficiency);
-                p.optimal_load_ohm = Some(circuit::optimal_load(rx.spec.resistance_ohm, k, q1, q2));
+            match drive {
+                CurveDrive::Regulated {
+                    inverter,
+                    charger,
+                    k_on,
+                    battery,
+                } => {
+                    let s = regulated_point(inverter, charger, k_on, battery, tx, rx, m);
+                    p.p_load_w = s.p_battery_in_w;
+                    p.eta_chain = Some(if s.p_bus_w > 0.0 {
+                        s.p_battery_in_w / s.p_bus_w
+                    } else {
+                        0.0
+                    });
+                    p.chain = Some(s);
+                }
+                CurveDrive::Unregulated {
+                    voltage_v,
+                    load_ohm,
+                } => {
+                    let out = circuit::solve(
+                        &[circuit::Drive {
+                            mutual_h: m,
+                            voltage_v,
+                            r1_ohm: tx.spec.resistance_ohm,
+                        }],
+                        rx.omega_rad_s,
+                        rx.spec.resistance_ohm,
+                        load_ohm,
+                    );
+                    p.p_load_w = out.load_w;
+                    p.eta_at_load = Some(out.efficiency);
+                    p.optimal_load_ohm =
+                        Some(circuit::optimal_load(rx.spec.resistance_ohm, k, q1, q2));
+                }
             }
             p
         })
-        .collect();
-    Ok(CouplingCurve {
-        vehicle: entry.name.clone(),
-        transmitter: tx.spec.name.clone(),
-        receiver: rx.spec.name.clone(),
-        l1_h: tx.inductance_h,
-        l2_h: rx.inductance_h,
-        q1,
-        q2,
-        frequency_hz: tx.omega_rad_s / std::f64::consts::TAU,
-        inverter: spec.inverter,
-        charger,
-        load_ohm: receiver.load_ohm,
-        drive_voltage_v: t.drive_voltage_v,
-        points,
-    })
+        .collect()
 }
 
 /// The regulated chain's steady operating point at mutual inductance `m_h` (after its soft
-/// start), charging `pack` at rest (a pack at its nominal 3.7 V a cell when none is given).
+/// start), charging `battery` at rest (a pack at its nominal 3.7 V a cell when none is given).
 fn regulated_point(
     inv: InverterSpec,
     charger: ChargerSpec,
     k_on: f64,
-    pack: Option<&Onboard>,
+    battery: Option<BatteryView>,
     tx: &Coil,
     rx: &Coil,
     m_h: f64,
 ) -> ChainSample {
     use super::charger::RegulatedChain;
     let data = CoilData::from;
-    let view = pack.and_then(|p| p.view(0.0)).unwrap_or(BatteryView {
+    let view = battery.unwrap_or(BatteryView {
         source_v: 14.8,
         ocv_v: 14.8,
         r0_ohm: 0.05,

@@ -205,6 +205,16 @@ pub struct LinkSample {
     pub chain: Option<crate::wpt::charger::ChainSample>,
 }
 
+impl LinkSample {
+    /// What this evaluation delivers to the vehicle's pack.
+    pub fn charge_input(&self) -> crate::power::onboard::ChargeInput {
+        crate::power::onboard::ChargeInput {
+            received_w: self.power.load_w,
+            charge_current_a: self.chain.map_or(0.0, |c| c.i_charge_a),
+        }
+    }
+}
+
 fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::new(t[0], t[1], t[2]),
@@ -220,9 +230,9 @@ impl Pads {
         dt_s: f64,
         err: &dyn Fn(&str, String) -> Error,
     ) -> Result<Self> {
-        let pos = |f: &str, v: f64| crate::config::model::positive(v).map_err(|m| err(f, m));
+        let pos = |f: &str, v: f64| crate::util::check::positive(v).map_err(|m| err(f, m));
         pos("coil.coupling_rate_hz", spec.coupling_rate_hz)?;
-        crate::config::model::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
+        crate::util::check::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
         pos("coil.cutoff_distance_m", spec.cutoff_distance_m)?;
         if spec.table.enabled {
             for (k, a) in [
@@ -253,7 +263,7 @@ impl Pads {
             let f = |k: &str| format!("coil.transmitter[{i}].{k}");
             let voltage_v = match (t.drive_voltage_v, spec.inverter.is_some()) {
                 (Some(v), _) => {
-                    crate::config::model::non_negative(v)
+                    crate::util::check::non_negative(v)
                         .map_err(|m| err(&f("drive_voltage_v"), m))?;
                     v
                 }
@@ -301,7 +311,7 @@ impl Pads {
                 ("on_resistance_ohm", inv.on_resistance_ohm),
                 ("fixed_loss_w", inv.fixed_loss_w),
             ] {
-                crate::config::model::non_negative(v)
+                crate::util::check::non_negative(v)
                     .map_err(|m| err(&format!("coil.inverter.{k}"), m))?;
             }
             if let Some(k_off) = inv.k_off

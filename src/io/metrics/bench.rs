@@ -1,7 +1,7 @@
 //! The bench's metrics: altitude and pitch tracking and the estimator's errors over the steady
 //! windows, the mean rotor currents per window, the link.
 
-use super::{ErrStats, LinkMetrics, LinkStats, inside};
+use super::stats::{ErrStats, LinkMetrics, LinkStats, inside, link_summary};
 use crate::sim::BenchSample;
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -198,7 +198,7 @@ impl BenchMetrics {
             ));
         }
         if let Some(l) = &self.link {
-            s.push_str(&super::multirotor::link_summary(l));
+            s.push_str(&link_summary(l));
         }
         for (k, v) in &self.rotor_current_means {
             let vals: Vec<String> = v

@@ -4,7 +4,7 @@
 //! lap of its trajectory the energy, the gap over the pads and the endurance extrapolated from
 //! the last lap.
 
-use super::{ErrStats, LinkMetrics, LinkStats, inside};
+use super::stats::{ErrStats, LinkMetrics, LinkStats, inside, link_summary};
 use crate::sim::MultirotorSample;
 use serde::Serialize;
 
@@ -470,29 +470,6 @@ impl MultirotorAccumulator {
             faults: Vec::new(),
         }
     }
-}
-
-pub(crate) fn link_summary(l: &LinkMetrics) -> String {
-    let mut s = String::new();
-    if let (Some(kmin), Some(kmax)) = (l.k_min, l.k_max) {
-        s.push_str(&format!(
-            "  coupling k       {:>14}   ({kmin:.4} – {kmax:.4})\n",
-            format!("{:.4} mean", l.k_mean.unwrap_or(f64::NAN))
-        ));
-        s.push_str(&format!(
-            "  efficiency       {:>14}\n",
-            format!(
-                "{:.2} – {:.2} %",
-                100.0 * l.eta_min.unwrap_or(f64::NAN),
-                100.0 * l.eta_max.unwrap_or(f64::NAN)
-            )
-        ));
-    }
-    s.push_str(&format!(
-        "  energy received  {:>12.1} J\n",
-        l.energy_received_total_j
-    ));
-    s
 }
 
 impl MultirotorMetrics {

@@ -13,6 +13,7 @@
 //! bars ([`sweep_bars`]).
 
 mod chart;
+pub mod sizing;
 mod table;
 
 pub use table::Columns;

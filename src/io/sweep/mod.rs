@@ -24,6 +24,7 @@ pub use table::{
 
 use crate::config::world::World;
 use crate::error::{Error, Result};
+use crate::io::progress::Progress;
 use crate::io::run::{RunOptions, run};
 use rayon::prelude::*;
 use std::collections::BTreeMap;
@@ -158,11 +159,11 @@ pub fn run_sweep(world: &Path, cases: &[Case], opts: &SweepOptions) -> Result<Sw
         .num_threads(opts.jobs)
         .build()
         .map_err(|e| Error::invalid(world, "jobs", e.to_string()))?;
-    let bar = if opts.progress {
-        indicatif::ProgressBar::new(todo.len() as u64)
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = Progress::new(
+        opts.progress,
+        todo.len() as u64,
+        "{bar:40} {pos}/{len} runs {per_sec} eta {eta}",
+    );
     let stop = opts.stop.clone().unwrap_or_default();
     let path = csv_path(dir);
     let rows = Mutex::new((kept, Instant::now()));

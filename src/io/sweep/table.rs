@@ -74,7 +74,7 @@ impl Manifest {
             }
             bytes.push(0x1e);
         }
-        let h = crate::drive::sensor::fnv1a64(&bytes);
+        let h = crate::util::hash::fnv1a64(&bytes);
         Self {
             world: world.to_path_buf(),
             runs_total: cases.len(),

@@ -5,10 +5,11 @@
 //! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
 
 use super::rotors::{Drive, RotorSample, Rotors, hub_centroid};
-use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use super::stage::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
-use crate::config::model::{Model, VehicleKind};
-use crate::config::world::{VehicleEntry, World, bench_start};
+use crate::config::model::{BenchModel, Model};
+use crate::config::vehicle::BenchConfig;
+use crate::config::world::{VehicleEntry, World};
 use crate::control::bench::{BenchController, BenchFeedback, BenchReference};
 use crate::error::Result;
 use crate::estimate::current::{BenchObserver, CurrentEstimator};
@@ -104,23 +105,22 @@ impl Bench {
     pub(crate) fn build(
         world: &World,
         entry: &VehicleEntry,
+        config: &BenchConfig,
+        kind: &BenchModel,
         physics: &mut PhysicsWorld,
         inserted: Inserted,
         mount: Option<Mount>,
     ) -> Result<Self> {
         let model: &Model = &entry.model;
         let spec = &entry.spec;
-        let VehicleKind::Bench {
+        let BenchModel {
             beam_link,
             lift_joint,
             pitch_joint,
             nominal_mass_kg,
             nominal_pitch_inertia_kg_m2,
-        } = &model.kind
-        else {
-            unreachable!("Bench::build is called for bench models")
-        };
-        let (z0, pitch0) = bench_start(&spec.start);
+        } = kind;
+        let (z0, pitch0) = (config.start.z_m, config.start.pitch_rad);
         inserted.set_coordinates(
             physics,
             &[(lift_joint.as_str(), z0), (pitch_joint.as_str(), pitch0)],
@@ -133,15 +133,15 @@ impl Bench {
         let arm_m = arm_of(&physics.bodies, beam, &rotors);
         let g = world.spec.gravity_m_s2;
         let controller = BenchController::new(
-            &spec.control.bench(),
+            &config.gains,
             *nominal_mass_kg,
             *nominal_pitch_inertia_kg_m2,
             arm_m,
             g,
         );
-        let estimator = super::estimator(world, entry, &rotors, arm_m)?;
+        let estimator = super::stage::estimator(world, entry, &rotors, arm_m)?;
         let observer =
-            (estimator.is_some() && spec.control.feedback == Feedback::Estimate).then(|| {
+            (estimator.is_some() && config.control.feedback == Feedback::Estimate).then(|| {
                 BenchObserver::new(
                     z0,
                     pitch0,
@@ -160,16 +160,16 @@ impl Bench {
             rotors,
             controller,
             arm_m,
-            control_every: super::control_every(spec, world.spec.dt_s),
-            z_segments: spec.reference.z.clone(),
-            pitch_segments: spec.reference.pitch.clone(),
+            control_every: super::stage::control_every(&config.control, world.spec.dt_s),
+            z_segments: config.reference.z.clone(),
+            pitch_segments: config.reference.pitch.clone(),
             z0,
             pitch0,
             setpoint: None,
             estimator,
             observer,
-            feedback: spec.control.feedback,
-            estimate_feedback_from_s: spec.control.estimate_feedback_from_s,
+            feedback: config.control.feedback,
+            estimate_feedback_from_s: config.control.estimate_feedback_from_s,
             est_rates: EstimateRates::default(),
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             mount,
@@ -294,12 +294,16 @@ impl Bench {
             self.couple(ctx);
         }
         if let Some(b) = self.battery.as_mut() {
-            b.step(0.0, self.sample.link.as_ref(), ctx.dt_s)
-                .map_err(|f| crate::error::Error::Battery {
-                    t_s: ctx.t_s,
-                    vehicle: self.name.clone(),
-                    message: f.to_string(),
-                })?;
+            b.step(
+                0.0,
+                self.sample.link.as_ref().map(|l| l.charge_input()),
+                ctx.dt_s,
+            )
+            .map_err(|f| crate::error::Error::Battery {
+                t_s: ctx.t_s,
+                vehicle: self.name.clone(),
+                message: f.to_string(),
+            })?;
             if let Some(c) = self.sample.link.as_mut().and_then(|l| l.chain.as_mut()) {
                 c.battery_soc = b.soc();
                 c.battery_v = b.terminal_v();

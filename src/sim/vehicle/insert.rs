@@ -4,9 +4,9 @@
 //! the multibody DOFs (rapier3d-urdf ignores `<dynamics>`, and rapier gives revolute DOFs a
 //! default damping of 0.1 that would otherwise stay), and start joint coordinates.
 
-use super::super::groups;
 use crate::config::model::{Model, VehicleKind};
 use crate::error::{Error, Result};
+use crate::sim::groups;
 use rapier3d::prelude::*;
 use rapier3d_urdf::{UrdfLoaderOptions, UrdfMultibodyOptions, UrdfRobot};
 
@@ -78,7 +78,7 @@ pub(crate) fn vehicle_tag(index: usize) -> u128 {
 /// Inserts `model` as vehicle number `index`.
 pub(crate) fn insert(physics: &mut PhysicsWorld, model: &Model, index: usize) -> Inserted {
     let options = UrdfLoaderOptions {
-        make_roots_fixed: matches!(model.kind, VehicleKind::Bench { .. }),
+        make_roots_fixed: matches!(model.kind, VehicleKind::Bench(_)),
         collider_blueprint: ColliderBuilder::default()
             .density(0.0)
             .collision_groups(groups::vehicles())

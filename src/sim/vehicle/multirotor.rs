@@ -10,12 +10,13 @@ use super::faults::{Fault, FaultKind, FaultReport};
 use super::insert::{BodyInfo, Inserted};
 use super::nav::{Nav, NavSample, rpy_of};
 use super::rotors::{Air, Drive, RotorSample, Rotors, hub_centroid, v3};
-use super::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use super::stage::{Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::aero::downwash::Wake;
 use crate::aero::drag::Drag;
 use crate::aero::wind::WindSampler;
 use crate::config::entry::Feedback;
-use crate::config::model::VehicleKind;
+use crate::config::model::MultirotorModel;
+use crate::config::vehicle::MultirotorConfig;
 use crate::config::world::{VehicleEntry, World};
 use crate::control::multirotor::{MultirotorController, MultirotorState};
 use crate::control::trajectory::{Trajectory, TrajectorySample};
@@ -157,9 +158,12 @@ pub struct Multirotor {
 
 impl Multirotor {
     /// Builds the multirotor of `entry` from its inserted body, placed at its start.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn build(
         world: &World,
         entry: &VehicleEntry,
+        config: &MultirotorConfig,
+        kind: &MultirotorModel,
         index: usize,
         physics: &mut PhysicsWorld,
         inserted: Inserted,
@@ -167,21 +171,16 @@ impl Multirotor {
     ) -> Result<Self> {
         let model = &entry.model;
         let spec = &entry.spec;
-        let VehicleKind::Multirotor {
+        let MultirotorModel {
             body_link,
             nominal_mass_kg,
             esc_efficiency,
             avionics_power_w,
             ..
-        } = &model.kind
-        else {
-            unreachable!("Multirotor::build is called for multirotor models")
-        };
+        } = kind;
         let body = inserted.body_of(model, body_link)?;
-        let start = spec.start.position_m.ok_or_else(|| {
-            world.invalid_vehicle(entry.entry_index, "start.position_m", "missing")
-        })?;
-        let yaw0 = spec.start.yaw_rad.unwrap_or(0.0);
+        let start = config.start.position_m;
+        let yaw0 = config.start.yaw_rad;
         physics.bodies[body].set_position(
             Pose::new(
                 Vector::new(start[0] as Real, start[1] as Real, start[2] as Real),
@@ -196,12 +195,14 @@ impl Multirotor {
         let layout = Layout::new(
             world,
             entry,
+            config,
+            kind,
             &rotors,
             physics.bodies[body].local_center_of_mass(),
         )?;
-        let estimator = super::estimator(world, entry, &rotors, layout.arm_m)?;
+        let estimator = super::stage::estimator(world, entry, &rotors, layout.arm_m)?;
         let n = rotors.len();
-        let ekf_on = spec.ekf.enabled || spec.control.feedback == Feedback::Ekf;
+        let ekf_on = spec.ekf.enabled || config.control.feedback == Feedback::Ekf;
         let nav = Nav::build(
             spec,
             stream_seed,
@@ -248,21 +249,21 @@ impl Multirotor {
             controller: layout.controller,
             plane_covariance: layout.plane.unit_covariance(),
             plane: layout.plane,
-            trajectory: spec.trajectory.as_ref().map(Trajectory::new),
+            trajectory: config.trajectory.as_ref().map(Trajectory::new),
             setpoint: MultirotorSetpoint {
                 position_m: start,
                 yaw_rad: yaw0,
             },
-            hold: spec.trajectory.is_none(),
+            hold: config.trajectory.is_none(),
             battery: spec.battery.as_ref().map(Onboard::from_spec),
             esc_efficiency: *esc_efficiency,
             avionics_power_w: *avionics_power_w,
             filter: HeightFilter::default(),
             hub_centroid_z_m: layout.hub_centroid_z_m,
             estimator,
-            feedback: spec.control.feedback,
-            estimate_feedback_from_s: spec.control.estimate_feedback_from_s,
-            control_every: super::control_every(spec, world.spec.dt_s),
+            feedback: config.control.feedback,
+            estimate_feedback_from_s: config.control.estimate_feedback_from_s,
+            control_every: super::stage::control_every(&config.control, world.spec.dt_s),
             hover_share_n: nominal_mass_kg * world.spec.gravity_m_s2 / n as f64,
             scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
             mount,
@@ -335,14 +336,14 @@ impl Multirotor {
         self.hold = true;
     }
 
-    /// Spins the motors up to hover in free air and takes the first sample.
-    pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) {
+    /// Spins the motors up to hover in free air and takes the first sample; a pack that cannot
+    /// carry the first load is an error here, before the first step.
+    pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) -> Result<()> {
         let share = weight_n / self.rotors.len() as f64;
         self.rotors.spin_up(share, &mut self.sample.rotors);
         self.sense(ctx);
         self.couple(ctx);
-        // A pack that cannot carry the first load says so at the first step.
-        let _ = self.energy(0.0, 0.0);
+        self.energy(0.0, 0.0)
     }
 
     fn reference(&self, t_s: f64) -> (TrajectorySample, f64) {
@@ -645,7 +646,7 @@ impl Multirotor {
         let s = &mut self.sample;
         s.power_draw_w = draw;
         if let Some(b) = self.battery.as_mut() {
-            b.step(draw, s.link.as_ref(), dt_s)
+            b.step(draw, s.link.as_ref().map(|l| l.charge_input()), dt_s)
                 .map_err(|f| crate::error::Error::Battery {
                     t_s,
                     vehicle: self.name.clone(),
@@ -675,16 +676,20 @@ struct Layout {
 }
 
 impl Layout {
-    fn new(world: &World, entry: &VehicleEntry, rotors: &Rotors, com: Vector) -> Result<Self> {
+    fn new(
+        world: &World,
+        entry: &VehicleEntry,
+        config: &MultirotorConfig,
+        kind: &MultirotorModel,
+        rotors: &Rotors,
+        com: Vector,
+    ) -> Result<Self> {
         let model = &entry.model;
-        let VehicleKind::Multirotor {
+        let MultirotorModel {
             nominal_mass_kg,
             nominal_inertia_kg_m2,
             ..
-        } = &model.kind
-        else {
-            unreachable!("Layout::new is called for multirotor models")
-        };
+        } = kind;
         let model_err = |field: &str, m: &str| Error::invalid(&model.sidecar_path, field, m);
         let hubs: Vec<[f64; 3]> = rotors
             .rotors
@@ -694,7 +699,7 @@ impl Layout {
         let spins: Vec<f64> = rotors.rotors.iter().map(|r| r.spin).collect();
         let p0 = &rotors.rotors[0].propeller;
         let controller = MultirotorController::new(
-            entry.spec.control.multirotor(),
+            config.gains,
             *nominal_mass_kg,
             *nominal_inertia_kg_m2,
             world.spec.gravity_m_s2,

@@ -6,12 +6,12 @@
 use super::super::scene::Scene;
 use super::rotors::v3;
 use crate::config::entry::VehicleSpec;
-use crate::drive::baro::Baro;
-use crate::drive::gnss::Gnss;
-use crate::drive::imu::Imu;
-use crate::drive::range::{RangeDropout, Rangefinder};
-use crate::drive::sensor::noise_stream;
 use crate::estimate::ekf::Ekf;
+use crate::sensors::baro::Baro;
+use crate::sensors::gnss::Gnss;
+use crate::sensors::imu::Imu;
+use crate::sensors::noise_stream;
+use crate::sensors::range::{RangeDropout, Rangefinder};
 use rand_distr::{Distribution, StandardNormal};
 use rapier3d::na::{Quaternion, UnitQuaternion};
 use rapier3d::prelude::*;

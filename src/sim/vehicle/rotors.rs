@@ -22,8 +22,8 @@ use crate::aero::{GroundEffect, Propeller};
 use crate::config::entry::VehicleSpec;
 use crate::config::model::Model;
 use crate::drive::motor::Motor;
-use crate::drive::sensor::{CurrentSensor, NoiseRng, noise_stream};
 use crate::error::{Error, Result};
+use crate::sensors::{CurrentSensor, NoiseRng, noise_stream};
 use rapier3d::prelude::*;
 
 /// One rotor's signals at a sample time.

@@ -7,7 +7,7 @@
 //! project's assumptions (the datasheet gives neither).
 
 use super::delay::{Delay, SampleClock};
-use super::sensor::{NoiseRng, noise_stream};
+use crate::util::rng::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
 

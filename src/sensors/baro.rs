@@ -7,7 +7,7 @@
 //! only over a year — is a random walk of 5 mm/√s (≈ 0.3 m an hour), this project's assumption.
 
 use super::delay::{Delay, SampleClock};
-use super::sensor::{NoiseRng, noise_stream};
+use crate::util::rng::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
 

@@ -2,6 +2,7 @@
 //! warns, goes on and writes every file; the library refuses the run before it starts.
 #![cfg(feature = "rerun")]
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use std::net::TcpListener;

@@ -2,8 +2,9 @@
 //! its resident memory sampled from `/proc`: memory flat after warm-up, the energy books
 //! balanced (the battery's own ledgers against the metrics' integrals of the power drawn and
 //! received), no non-finite value. The test command runs 20 simulated minutes; the 6-hour
-//! figure of the README is `cargo test --release --test soak -- --ignored`.
+//! figure of the guide ("Sweeps at scale") is `cargo test --release --test soak -- --ignored`.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use std::process::{Command, Stdio};

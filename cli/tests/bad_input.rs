@@ -1,6 +1,7 @@
 //! Bad input gives a clear error naming the file and line (or field), a non-zero exit, and
 //! never a panic; a diverging run stops, names time, body and quantity, and keeps its outputs.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use std::path::Path;

@@ -1,6 +1,7 @@
 //! Bad vehicle files give clear messages naming the field; a propeller outside the fits' range
 //! is a warning, not a refusal.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use dronecoil::power::vehicle_file::Vehicle;

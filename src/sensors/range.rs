@@ -8,7 +8,7 @@
 //! the centre by more than `edge_threshold_m`.
 
 use super::delay::{Delay, SampleClock};
-use super::sensor::{NoiseRng, noise_stream};
+use crate::util::rng::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
 

@@ -2,6 +2,7 @@
 //! system font library), one set per vehicle and a fleet overview; a folder that is not a run
 //! is an error naming the file.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use std::path::Path;

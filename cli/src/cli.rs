@@ -1,11 +1,11 @@
 //! The `dronecoil` command line: clap commands over the library; errors are reported with
 //! anyhow, naming the file, line and field at fault.
 
-use crate::config::world::World;
-use crate::io::run::{RunOptions, run as run_world};
-use crate::io::sweep::{Sampling, Shard, SweepOptions};
 use anyhow::Context;
 use clap::{Parser, Subcommand};
+use dronecoil::config::world::World;
+use dronecoil::io::run::{RunOptions, run as run_world};
+use dronecoil::io::sweep::{Sampling, Shard, SweepOptions};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -189,7 +189,7 @@ fn coupling(
     let (a, b, step) = parse_range(gap)?;
     let n = ((b - a) / step + 1e-9).floor() as usize;
     let gaps: Vec<f64> = (0..=n).map(|i| a + step * i as f64).collect();
-    let c = crate::wpt::curve::coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
+    let c = dronecoil::io::coupling::coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
     let regulated = c.inverter.is_some();
     if csv {
         print!("gap_m,offset_m,tilt_rad,mutual_h,m_sign,k,eta_max,");
@@ -309,8 +309,8 @@ fn sizing(
     range: Option<&str>,
     table: bool,
 ) -> anyhow::Result<()> {
-    use crate::power::sizing;
-    use crate::power::vehicle_file::Vehicle;
+    use dronecoil::power::sizing;
+    use dronecoil::power::vehicle_file::Vehicle;
     if table {
         println!(
             "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
@@ -430,7 +430,7 @@ fn sizing(
                 (c * 0.1, c * 4.0, c * 0.02)
             }
         };
-        crate::power::sizing::plot(&v, png, range)
+        dronecoil::io::plot::sizing::endurance(&v, png, range)
             .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         if !json {
             println!("  wrote {}", png.display());
@@ -466,9 +466,9 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
     } = a;
     let sets = set
         .iter()
-        .map(|g| crate::io::sweep::parse_set(g).map_err(anyhow::Error::msg))
+        .map(|g| dronecoil::io::sweep::parse_set(g).map_err(anyhow::Error::msg))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let cases = crate::io::sweep::plan::plan(&sets, sampling).map_err(anyhow::Error::msg)?;
+    let cases = dronecoil::io::sweep::plan::plan(&sets, sampling).map_err(anyhow::Error::msg)?;
     let shard = match shard {
         Some(s) => Some(Shard::parse(s).map_err(anyhow::Error::msg)?),
         None => match Shard::from_env(|k| std::env::var(k).ok()).map_err(anyhow::Error::msg)? {
@@ -479,7 +479,7 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
             None => None,
         },
     };
-    crate::io::run::check_writable(out)?;
+    dronecoil::io::run::check_writable(out)?;
     let opts = SweepOptions {
         jobs,
         progress: std::io::stderr().is_terminal(),
@@ -488,7 +488,7 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
         out_dir: out.to_path_buf(),
         stop: Some(stop_flag()),
     };
-    let outcome = crate::io::sweep::run_sweep(world, &cases, &opts)?;
+    let outcome = dronecoil::io::sweep::run_sweep(world, &cases, &opts)?;
     let rows = &outcome.rows;
     let failed = rows.iter().filter(|r| r.error.is_some()).count();
     let part = shard.map_or(String::new(), |s| {
@@ -508,13 +508,13 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
     if rows.len() > 64 {
         println!("  … {} more rows", rows.len() - 64);
     }
-    println!("  wrote {}", crate::io::sweep::csv_path(out).display());
+    println!("  wrote {}", dronecoil::io::sweep::csv_path(out).display());
     if let Some((png, key)) = plot {
         let key = match key {
             Some(k) => k.to_string(),
             None => default_metric(rows),
         };
-        crate::io::plot::sweep_bars(rows, &key, png)?;
+        dronecoil::io::plot::sweep_bars(rows, &key, png)?;
         println!("  wrote {} ({key})", png.display());
     }
     if outcome.stopped > 0 {
@@ -524,12 +524,35 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
             outcome.planned
         );
     }
+    if failed > 0 {
+        // The rows are written (a failed run is a row with its error); the exit status says
+        // that the sweep is not a complete result, for schedulers and scripts.
+        eprintln!("failed runs:");
+        for r in rows.iter().filter(|r| r.error.is_some()) {
+            let set: Vec<String> = r
+                .overrides
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect();
+            eprintln!(
+                "  run {} [{}]: {}",
+                r.run,
+                set.join(" "),
+                r.error.as_deref().unwrap_or_default()
+            );
+        }
+        anyhow::bail!(
+            "{failed} of {} runs failed (their rows are in {})",
+            rows.len(),
+            dronecoil::io::sweep::csv_path(out).display()
+        );
+    }
     Ok(())
 }
 
 /// The metric a sweep's figure shows by default: the first vehicle's height-estimate error
 /// (a bench's mean, Table II's column), or its position tracking.
-fn default_metric(rows: &[crate::io::sweep::SweepRow]) -> String {
+fn default_metric(rows: &[dronecoil::io::sweep::SweepRow]) -> String {
     let keys: Vec<&String> = rows.iter().flat_map(|r| r.metrics.keys()).collect();
     for want in ["z_est_mean_err_m", "z_est_rmsd_m", "position_track_rmse_m"] {
         if let Some(k) = keys.iter().find(|k| k.ends_with(&format!(".{want}"))) {
@@ -540,7 +563,7 @@ fn default_metric(rows: &[crate::io::sweep::SweepRow]) -> String {
 }
 
 /// One row of a sweep on the terminal.
-fn print_row(r: &crate::io::sweep::SweepRow) {
+fn print_row(r: &dronecoil::io::sweep::SweepRow) {
     let ov: Vec<String> = r
         .overrides
         .iter()
@@ -585,9 +608,9 @@ fn print_row(r: &crate::io::sweep::SweepRow) {
 
 /// `dronecoil sweep-merge`.
 fn sweep_merge(dirs: &[PathBuf], out: &Path) -> anyhow::Result<()> {
-    use crate::io::sweep::{Manifest, csv_path, merge, write_csv};
+    use dronecoil::io::sweep::{Manifest, csv_path, merge, write_csv};
     let report = merge(dirs)?;
-    crate::io::run::check_writable(out)?;
+    dronecoil::io::run::check_writable(out)?;
     let path = csv_path(out);
     write_csv(&path, &report.rows)?;
     if let Some(m) = &report.manifest {
@@ -683,7 +706,7 @@ pub fn interrupted() -> bool {
 fn viewer_reachable(url: &str) -> anyhow::Result<()> {
     #[cfg(feature = "rerun")]
     {
-        crate::io::record::probe_viewer(url)?;
+        dronecoil::io::record::probe_viewer(url)?;
         Ok(())
     }
     #[cfg(not(feature = "rerun"))]
@@ -696,7 +719,7 @@ fn viewer_reachable(url: &str) -> anyhow::Result<()> {
 
 /// `dronecoil cache [--clear]`.
 fn cache(clear: bool) -> anyhow::Result<()> {
-    let Some(dir) = crate::wpt::cache::cache_dir() else {
+    let Some(dir) = dronecoil::wpt::cache::cache_dir() else {
         println!("the pose-table cache is off (DRONECOIL_CACHE_DIR=off, or no home folder)");
         return Ok(());
     };
@@ -724,7 +747,7 @@ fn cache(clear: bool) -> anyhow::Result<()> {
         dir.display(),
         files.len(),
         bytes as f64 / 1e3,
-        crate::wpt::cache::TABLE_VERSION
+        dronecoil::wpt::cache::TABLE_VERSION
     );
     if clear {
         for (p, _) in &files {
@@ -845,8 +868,8 @@ pub fn run() -> anyhow::Result<()> {
         })?,
         Command::Plot { run_dir, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("figures"));
-            crate::io::run::check_writable(&out)?;
-            for p in crate::io::plot::plot_run(&run_dir, &out)? {
+            dronecoil::io::run::check_writable(&out)?;
+            for p in dronecoil::io::plot::plot_run(&run_dir, &out)? {
                 println!("  wrote {}", p.display());
             }
         }
@@ -862,8 +885,8 @@ pub fn run() -> anyhow::Result<()> {
                 radius_m > 0.0 && radius_m.is_finite(),
                 "--radius-m must be > 0"
             );
-            let pts = crate::estimate::identify::read_points(&timeseries, rotor, from_s)?;
-            let fit = crate::estimate::identify::fit(&pts, radius_m).with_context(|| {
+            let pts = dronecoil::estimate::identify::read_points(&timeseries, rotor, from_s)?;
+            let fit = dronecoil::estimate::identify::fit(&pts, radius_m).with_context(|| {
                 format!(
                     "{}: too few usable points ({}) to fit",
                     timeseries.display(),
@@ -896,7 +919,7 @@ pub fn run() -> anyhow::Result<()> {
             let w = load(&world, &[])?;
             warn(&w);
             // Building the simulation checks names and the rapier model as well.
-            crate::sim::Simulation::new(&w)?;
+            dronecoil::sim::Simulation::new(&w)?;
             println!("{}: ok ({} vehicles)", world.display(), w.vehicles.len());
             for v in w.vehicles.iter().take(8) {
                 println!(

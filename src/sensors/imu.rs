@@ -11,7 +11,7 @@
 //! Furgale et al.).
 
 use super::delay::SampleClock;
-use super::sensor::{NoiseRng, noise_stream};
+use crate::util::rng::{NoiseRng, noise_stream};
 use rand_distr::{Distribution, StandardNormal};
 use serde::Deserialize;
 

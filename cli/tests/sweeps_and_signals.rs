@@ -4,6 +4,7 @@
 //! draws, SIGINT keeping what was written, an unwritable output refused before the run, and
 //! bit-identical outputs whatever the threads.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use dronecoil::io::sweep::{SweepRow, TIMING_COLUMNS, read_csv};
@@ -363,4 +364,35 @@ fn sigterm_stops_a_sweep_keeping_its_table_and_the_runs_for_resume() {
     // a half-done row), so `--resume` runs all three.
     assert!(read_csv(&out.join("sweep.csv")).unwrap().is_empty());
     assert!(out.join("sweep.json").exists());
+}
+
+#[test]
+fn a_sweep_with_a_failed_run_writes_every_row_and_exits_non_zero() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let out = dir.path().join("sweep");
+    // The second case has a negative duration: that run fails at load, the first runs.
+    let o = bin()
+        .args(["sweep", "worlds/bench_hover_pitch.toml"])
+        .args(["--set", "duration_s=0.2,-1", "--out"])
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success(),
+        "a failed run must fail the sweep: {stderr}"
+    );
+    assert!(
+        stderr.contains("failed runs:") && stderr.contains("run 1 [duration_s=-1]"),
+        "the failures are listed: {stderr}"
+    );
+    let rows = read_csv(&dronecoil::io::sweep::csv_path(&out)).expect("sweep.csv is written");
+    assert_eq!(rows.len(), 2, "both rows are kept");
+    assert!(rows[0].error.is_none(), "the good run has its metrics");
+    assert!(
+        rows[1]
+            .error
+            .as_deref()
+            .is_some_and(|e| e.contains("duration_s"))
+    );
 }

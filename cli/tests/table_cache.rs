@@ -2,6 +2,7 @@
 //! editing a coil's windings rebuilds it (its resistance does not), a corrupt file is rebuilt,
 //! a sweep builds it at most once, and `DRONECOIL_CACHE_DIR=off` writes nothing.
 
+#[path = "../../tests/common.rs"]
 mod common;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,134 @@
+//! A `[[vehicle]]` entry is resolved for its model's kind at load: a field of the other kind is
+//! refused there with the file, the field's own line and its dotted name — never later, when the
+//! simulation is built — and a field left out takes its kind's default.
+
+mod common;
+
+use dronecoil::config::vehicle::VehicleConfig;
+use dronecoil::{Error, World};
+
+const BENCH: &str =
+    "duration_s = 1.0\n[[vehicle]]\nname = \"bench\"\nmodel = \"../models/bench_2dof.urdf\"\n";
+const QUAD: &str =
+    "duration_s = 1.0\n[[vehicle]]\nname = \"quad\"\nmodel = \"../models/quadrotor.urdf\"\n";
+
+/// Loads `src` as if it were `worlds/kind_fields.toml` (so that the models resolve).
+fn load(src: &str) -> Result<World, Error> {
+    World::from_source(&common::root().join("worlds").join("kind_fields.toml"), src)
+}
+
+/// The 1-based line of the first line of `src` that starts with `key`.
+fn line_of(src: &str, key: &str) -> usize {
+    src.lines()
+        .position(|l| l.trim_start().starts_with(key))
+        .map(|i| i + 1)
+        .expect("the key is in the source")
+}
+
+/// Asserts that `src` is refused at `field`, on the line that starts with `key`.
+fn refused_at(src: &str, field: &str, key: &str) {
+    match load(src) {
+        Err(Error::Invalid { line, field: f, .. }) => {
+            assert_eq!(f, field, "refused at the wrong field");
+            assert_eq!(
+                line,
+                Some(line_of(src, key)),
+                "refused at the wrong line for {field}"
+            );
+        }
+        Err(e) => panic!("{field}: refused, but not as an invalid field: {e}"),
+        Ok(_) => panic!("{field}: a misused field was accepted"),
+    }
+}
+
+#[test]
+fn a_bench_refuses_a_multirotor_start_trajectory_and_gains() {
+    refused_at(
+        &format!("{BENCH}[vehicle.start]\nz_m = 0.3\nposition_m = [0.0, 0.0, 1.0]\n"),
+        "vehicle.bench.start.position_m",
+        "position_m",
+    );
+    refused_at(
+        &format!("{BENCH}[vehicle.start]\nyaw_rad = 0.5\n"),
+        "vehicle.bench.start.yaw_rad",
+        "yaw_rad",
+    );
+    refused_at(
+        &format!("{BENCH}[vehicle.control]\nposition_pole_rad_s = 3.0\n"),
+        "vehicle.bench.control.position_pole_rad_s",
+        "position_pole_rad_s",
+    );
+    refused_at(
+        &format!("{BENCH}[vehicle.control]\nmax_tilt_rad = 0.2\n"),
+        "vehicle.bench.control.max_tilt_rad",
+        "max_tilt_rad",
+    );
+}
+
+#[test]
+fn a_multirotor_refuses_a_bench_start_reference_and_gains() {
+    refused_at(
+        &format!("{QUAD}[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\npitch_rad = 0.1\n"),
+        "vehicle.quad.start.pitch_rad",
+        "pitch_rad",
+    );
+    refused_at(
+        &format!(
+            "{QUAD}[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\n[vehicle.reference]\npitch = [{{ t_s = 1.0, value = 0.05 }}]\n"
+        ),
+        "vehicle.quad.reference.pitch",
+        "pitch",
+    );
+    refused_at(
+        &format!(
+            "{QUAD}[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\n[vehicle.control]\npitch_pole_rad_s = 40.0\n"
+        ),
+        "vehicle.quad.control.pitch_pole_rad_s",
+        "pitch_pole_rad_s",
+    );
+    refused_at(
+        &format!(
+            "{QUAD}[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\n[vehicle.control]\ndob_cutoff_rad_s = 10.0\n"
+        ),
+        "vehicle.quad.control.dob_cutoff_rad_s",
+        "dob_cutoff_rad_s",
+    );
+    // Without a trajectory a multirotor holds its start, so it needs one.
+    refused_at(
+        &format!("{QUAD}[vehicle.start]\nyaw_rad = 0.5\n"),
+        "vehicle.quad.start.position_m",
+        "[vehicle.start]",
+    );
+}
+
+#[test]
+fn fields_left_out_take_their_kinds_defaults_and_given_ones_are_kept() {
+    let w = load(&format!(
+        "{BENCH}[vehicle.start]\nz_m = 0.25\n[vehicle.control]\npitch_pole_rad_s = 25.0\n"
+    ))
+    .expect("a bench world");
+    let Some(VehicleConfig::Bench(b)) = w.vehicles.first().map(|v| &v.config) else {
+        panic!("a bench config");
+    };
+    assert_eq!((b.start.z_m, b.start.pitch_rad), (0.25, 0.0));
+    // Paper 000's poles (altitude 10 rad/s) where the world is silent; its own pitch pole.
+    assert_eq!(b.gains.altitude_pole_rad_s, 10.0);
+    assert_eq!(b.gains.pitch_pole_rad_s, 25.0);
+
+    let w = load(&format!(
+        "{QUAD}count = 2\ngrid = {{ spacing_m = [2.0, 0.0], columns = 2 }}\n[vehicle.start]\nposition_m = [1.0, 0.0, 1.0]\n[vehicle.control]\nattitude_pole_rad_s = 15.0\n"
+    ))
+    .expect("a fleet of two");
+    let starts: Vec<[f64; 3]> = w
+        .vehicles
+        .iter()
+        .filter_map(|v| v.config.as_multirotor())
+        .map(|m| m.start.position_m)
+        .collect();
+    // The grid offset lands in the typed start, the entry as written is untouched.
+    assert_eq!(starts, vec![[1.0, 0.0, 1.0], [3.0, 0.0, 1.0]]);
+    assert_eq!(w.vehicles[1].spec.start.position_m, Some([1.0, 0.0, 1.0]));
+    let m = w.vehicles[0].config.as_multirotor().expect("a multirotor");
+    assert_eq!(m.gains.attitude_pole_rad_s, 15.0);
+    assert_eq!(m.gains.max_tilt_rad, 0.35);
+}
