@@ -123,7 +123,7 @@ fn identify_recovers_ca_and_cb_from_noisy_currents() {
             .contains("nan")
     );
     for (rotor, ca, cb) in [(1, 3.11, 3.56), (2, 2.20, 2.97)] {
-        let pts = dronecoil::estimate::identify::read_points(&csv, rotor, 5.0).unwrap();
+        let pts = dronecoil::io::identify::read_points(&csv, rotor, 5.0).unwrap();
         let fit = dronecoil::estimate::identify::fit(&pts, 0.34).unwrap();
         assert!(
             (fit.ca / ca - 1.0).abs() < 0.02,

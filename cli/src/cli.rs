@@ -885,7 +885,7 @@ pub fn run() -> anyhow::Result<()> {
                 radius_m > 0.0 && radius_m.is_finite(),
                 "--radius-m must be > 0"
             );
-            let pts = dronecoil::estimate::identify::read_points(&timeseries, rotor, from_s)?;
+            let pts = dronecoil::io::identify::read_points(&timeseries, rotor, from_s)?;
             let fit = dronecoil::estimate::identify::fit(&pts, radius_m).with_context(|| {
                 format!(
                     "{}: too few usable points ({}) to fit",

@@ -4,6 +4,7 @@
 
 #[path = "../../tests/common.rs"]
 mod common;
+mod rrd;
 
 use std::net::TcpListener;
 use std::path::Path;
@@ -43,9 +44,9 @@ fn assert_files(out: &Path, rrd: &Path) {
         serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
     assert_eq!(m["completed"], serde_json::Value::Bool(true), "{m}");
     assert!(out.join("bench/timeseries.csv").is_file());
-    let counts = dronecoil::io::record::entity_row_counts(rrd).unwrap();
+    let counts = rrd::entity_row_counts(rrd);
     assert_eq!(
-        counts.get("/signals/bench/z_m").copied(),
+        counts.get("/signals/bench/height").copied(),
         Some(1000 / 20 + 1)
     );
 }

@@ -1,12 +1,11 @@
 //! Identification of the ground-effect current model (paper 000, Fig. 4): Ca and Cb of eq. (14),
 //! `I/I∞ = 1/(1 + Ca·e^(−Cb·h/R))`, fitted to logged rotor heights and current ratios by
 //! Levenberg–Marquardt (Marquardt's diagonal scaling, a 2-parameter problem solved with
-//! nalgebra), with standard errors from `s²·(JᵀJ)⁻¹`, `s² = SSR/(n − 2)`.
+//! nalgebra), with standard errors from `s²·(JᵀJ)⁻¹`, `s² = SSR/(n − 2)`. Reading the points from
+//! a run's CSV is [`crate::io::identify`].
 
-use crate::error::{Error, Result};
 use rapier3d::na::{Matrix2, Vector2};
 use serde::Serialize;
-use std::path::Path;
 
 /// The fit's result.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -109,48 +108,6 @@ pub fn fit(points: &[(f64, f64)], radius_m: f64) -> Option<Fit> {
         points: n,
         iterations,
     })
-}
-
-/// Reads `(rotor{i}_height_m, rotor{i}_current_ratio)` from a `timeseries.csv` written with the
-/// estimator on, keeping rows with `t_s ≥ from_s` and a finite ratio in (0, 2).
-pub fn read_points(path: &Path, rotor: usize, from_s: f64) -> Result<Vec<(f64, f64)>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
-    let col = |name: &str| -> Result<usize> {
-        header
-            .iter()
-            .position(|c| *c == name)
-            .ok_or_else(|| Error::UnknownName {
-                path: path.to_path_buf(),
-                kind: "column (run the world with the estimator enabled)",
-                name: name.to_string(),
-                known: Vec::new(),
-            })
-    };
-    let t = col("t_s")?;
-    let h = col(&format!("rotor{rotor}_height_m"))?;
-    let r = col(&format!("rotor{rotor}_current_ratio"))?;
-    let mut out = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let cells: Vec<&str> = line.split(',').collect();
-        let get = |i: usize| -> Result<f64> {
-            cells
-                .get(i)
-                .and_then(|c| c.trim().parse::<f64>().ok())
-                .ok_or_else(|| Error::Toml {
-                    path: path.to_path_buf(),
-                    line: k + 2,
-                    column: i + 1,
-                    message: format!("`{}` is not a number", cells.get(i).unwrap_or(&"")),
-                })
-        };
-        let (tv, hv, rv) = (get(t)?, get(h)?, get(r)?);
-        if tv >= from_s && rv.is_finite() && rv > 0.0 && rv < 2.0 && hv.is_finite() {
-            out.push((hv, rv));
-        }
-    }
-    Ok(out)
 }
 
 #[cfg(test)]

@@ -1,9 +1,11 @@
 //! The recording's default Rerun blueprint, saved in the `.rrd` before the data: a large 3D
 //! view of the world on the left above a short legend (what its colours and lengths mean); on
-//! the right one tab per vehicle (the first [`MAX_VEHICLE_TABS`]) with its time series grouped
-//! by question — height with its reference and estimate; attitude; the rotors (current, thrust,
-//! ground-effect factor, height, speed); power, battery and link. A fleet adds an overview tab
-//! with every vehicle's height and state of charge, and the contact events.
+//! the right one tab per vehicle (the first [`MAX_VEHICLE_TABS`]) with a view per panel of its
+//! signal table ([`crate::io::columns`]), grouped by section — motion (position or height with
+//! references and estimates, attitude, heights above the surface); the rotors (current,
+//! thrust, ground-effect factor, height, speed); power, battery, link and charger; the air;
+//! navigation sensors and the filter. A fleet adds an overview tab with every vehicle's height
+//! and state of charge, and the contact events.
 //!
 //! It is sent as the active blueprint (`with_blueprint`): sent only as the default
 //! (`with_default_blueprint`), the 0.36.3 viewer opened a 30 s fleet recording in its own
@@ -13,7 +15,8 @@
 //! series show the whole run (rerun 0.36.3's Rust blueprint API sets no visible time range on
 //! a view), and a multirotor's trail is its own entity holding the last few seconds.
 
-use crate::sim::Simulation;
+use crate::io::columns::{Layout, Section, signals_entity};
+use crate::sim::{Simulation, Vehicle};
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Grid, Horizontal, SelectionPanel, Spatial3DView,
@@ -27,76 +30,32 @@ fn series(title: String, entities: impl IntoIterator<Item = String>) -> Containe
     TimeSeriesView::new(title).with_contents(entities).into()
 }
 
-/// One vehicle's tab.
-fn vehicle_tab(
-    name: &str,
-    has_link: bool,
-    multirotor: bool,
-    charger: bool,
-    nav: bool,
-) -> ContainerLike {
-    let s = format!("signals/{name}");
-    let e = |k: &str| format!("{s}/{k}");
-    let mut attitude = vec![e("pitch_rad")];
-    if multirotor {
-        attitude.push(e("roll_rad"));
+/// One vehicle's tab: a grid of views per section of its signal table (motion, rotors,
+/// energy, air, navigation), one view a panel (`signals/<name>/<panel>`).
+fn vehicle_tab(vehicle: &Vehicle) -> ContainerLike {
+    let name = vehicle.name();
+    let layout = Layout::of(vehicle);
+    let signals = signals_entity(name);
+    let mut sections: Vec<(Section, Vec<ContainerLike>)> = Vec::new();
+    for (panel, _) in layout.panels() {
+        let view = series(
+            panel.title.to_string(),
+            [format!("{signals}/{}", panel.key)],
+        );
+        match sections.iter_mut().find(|(s, _)| *s == panel.section) {
+            Some((_, views)) => views.push(view),
+            None => sections.push((panel.section, vec![view])),
+        }
     }
-    let mut rows: Vec<ContainerLike> = vec![
-        Horizontal::new([
-            series("height z [m]".into(), [e("z_m")]),
-            series("attitude [rad]".into(), attitude),
-        ])
-        .into(),
-        Grid::new([
-            series("rotor current [A]".into(), [e("current_a")]),
-            series("rotor thrust [N]".into(), [e("thrust_n")]),
-            series("ground-effect factor".into(), [e("ge_factor")]),
-            series("rotor height [m]".into(), [e("rotor_height_m")]),
-        ])
-        .with_grid_columns(2)
-        .into(),
-    ];
-    let mut energy = Vec::new();
-    if multirotor {
-        energy.push(series("power drawn [W]".into(), [e("power_draw_w")]));
-        energy.push(series("state of charge".into(), [e("soc")]));
-        energy.push(series(
-            "battery current [A]".into(),
-            [e("battery_current_a")],
-        ));
-        energy.push(series("position error [m]".into(), [e("position_error_m")]));
-        energy.push(series("wind at the vehicle [m/s]".into(), [e("wind_m_s")]));
-    }
-    if nav {
-        energy.push(series(
-            "height: truth, filter, sensors [m]".into(),
-            [e("nav_z_m")],
-        ));
-    }
-    if has_link {
-        energy.push(series("coupling k".into(), [e("coupling_k")]));
-        energy.push(series("link efficiency".into(), [e("efficiency")]));
-        energy.push(series("link power [W]".into(), [e("power_w")]));
-    }
-    if charger {
-        energy.push(series("charger currents [A]".into(), [e("charger_a")]));
-        energy.push(series("charger voltages [V]".into(), [e("charger_v")]));
-        energy.push(series(
-            "pad state, charger mode".into(),
-            [e("charger_state")],
-        ));
-    }
-    if !energy.is_empty() {
-        rows.push(Grid::new(energy).with_grid_columns(3).into());
-    }
-    let shares: Vec<f32> = match rows.len() {
-        3 => vec![1.0, 1.4, 1.0],
-        _ => vec![1.0, 1.4],
-    };
-    Vertical::new(rows)
-        .with_row_shares(shares)
-        .with_name(name.to_string())
-        .into()
+    sections.sort_by_key(|(s, _)| *s);
+    let rows: Vec<ContainerLike> = sections
+        .into_iter()
+        .map(|(_, views)| {
+            let columns = views.len().clamp(1, 4) as u32;
+            Grid::new(views).with_grid_columns(columns).into()
+        })
+        .collect();
+    Vertical::new(rows).with_name(name.to_string()).into()
 }
 
 /// The blueprint of a recording of `sim`.
@@ -135,13 +94,7 @@ pub fn blueprint(sim: &Simulation) -> Blueprint {
         );
     }
     for v in vehicles.iter().take(MAX_VEHICLE_TABS) {
-        tabs.push(vehicle_tab(
-            v.name(),
-            v.link().is_some(),
-            v.as_multirotor().is_some(),
-            v.link().is_some_and(|l| l.chain.is_some()),
-            v.as_multirotor().is_some_and(|q| q.sample().nav.is_some()),
-        ));
+        tabs.push(vehicle_tab(v));
     }
     let world = Spatial3DView::new("world")
         .with_origin("world")

@@ -8,7 +8,9 @@ pub mod coupling;
 pub mod csv;
 #[cfg(feature = "plot")]
 pub(crate) mod fonts;
+pub mod identify;
 pub mod metrics;
+pub mod observer;
 #[cfg(feature = "plot")]
 pub mod plot;
 mod progress;
@@ -16,6 +18,7 @@ mod progress;
 pub mod record;
 pub mod run;
 pub mod sweep;
+pub mod table;
 
 use crate::error::{Error, Result};
 

@@ -14,15 +14,10 @@
 //!   the thrust that carries the rotor's share of the vehicle's weight;
 //!   `world/<vehicle>/route` — one lap of a multirotor's reference; `world/<vehicle>/trail` —
 //!   where a multirotor flew in the last [`TRAIL_S`];
-//! - time series under `signals/<vehicle>/`, one plot each with named lines: `z_m` (z, z_ref,
-//!   z_est), `pitch_rad`, `roll_rad` (multirotor), `position_error_m`, `wind_m_s` (x, y, z and
-//!   the wakes' downwash, negative down) and, with navigation sensors, `nav_z_m` (truth,
-//!   filter, barometer, GNSS) (multirotor), and per
-//!   quantity one line per rotor: `current_a` (true and measured), `thrust_n`, `ge_factor`,
-//!   `rotor_height_m`, `omega_rad_s`; with a receiver `coupling_k`, `efficiency`, `power_w`;
-//!   with a battery `soc`, `battery_current_a`, `power_draw_w`; on a regulated link
-//!   `charger_a` (the pad's I1, the charge current), `charger_v` (DC link, battery) and
-//!   `charger_state` (the pad's state and the charger's mode, as codes);
+//! - every signal of the vehicle's table ([`crate::io::columns`]: the CSV's columns but the
+//!   time, which is the timeline) under `signals/<vehicle>/<panel>`, one entity a panel
+//!   (`position`, `surface_height`, `rotor_current`, `charger_power`, …), one named series a
+//!   column, named by its key (`z_ref_m`, `rotor2_current_meas_a`);
 //! - in a world of several vehicles, `fleet/<vehicle>/z_m` and `fleet/<vehicle>/soc`: its
 //!   height and state of charge as one line named after it, for the fleet overview;
 //! - `events/contacts` — a text entry for each contact episode that involves a vehicle, when it
@@ -34,8 +29,13 @@
 //!
 //! rerun uses its own glam; everything crosses here as plain `f32` arrays.
 
+/// The Rerun SDK this crate records with (pinned to 0.36.3), for a user who logs to the same
+/// recording or reads one back.
+pub use rerun;
+
 use crate::error::{Error, Result};
-use crate::sim::{RotorSample, SampleRef, Simulation, Vehicle, Visual};
+use crate::io::columns::{Layout, signals_entity};
+use crate::sim::{SampleRef, Simulation, Vehicle, Visual};
 use std::path::{Path, PathBuf};
 
 /// Length of a thrust arrow at the thrust that carries its rotor's share of the weight, m.
@@ -59,8 +59,10 @@ struct VehicleRec {
     body_paths: Vec<String>,
     arrow_paths: Vec<String>,
     arrow_m_per_n: f64,
-    signals: String,
-    estimator: bool,
+    /// The vehicle's signal table, and each of its panels as `signals/<name>/<panel>` with the
+    /// indices of its columns: one entity a panel, one series a column, named by its key.
+    layout: Layout,
+    panels: Vec<(String, Vec<usize>)>,
     trail: Option<Trail>,
     /// `fleet/<name>` in a world of several vehicles: its height (and state of charge) as one
     /// line named after it, for the fleet overview.
@@ -72,6 +74,39 @@ struct Trail {
     entity: String,
     points: std::collections::VecDeque<[f32; 3]>,
     next_s: f64,
+}
+
+/// A [`Recorder`] as a run's observer: it logs every `every` steps, and is finished by the
+/// runner after the metrics are written ([`Recording::into_warnings`]), so that a file that
+/// cannot be flushed loses nothing else.
+pub struct Recording {
+    recorder: Recorder,
+    every: u64,
+}
+
+impl Recording {
+    /// Logs `recorder` every `every` steps (at least 1).
+    pub fn new(recorder: Recorder, every: u64) -> Self {
+        Self {
+            recorder,
+            every: every.max(1),
+        }
+    }
+
+    /// Finishes the recording: the warnings of a viewer that stopped listening, or the error
+    /// of a file that could not be written.
+    pub fn into_warnings(self) -> Result<Vec<String>> {
+        self.recorder.finish()
+    }
+}
+
+impl crate::io::observer::Observer for Recording {
+    fn observe(&mut self, sim: &Simulation, step: u64) -> Result<()> {
+        if step.is_multiple_of(self.every) {
+            self.recorder.log(sim)?;
+        }
+        Ok(())
+    }
 }
 
 /// Where a recording goes: a file, a live viewer, or both.
@@ -217,60 +252,20 @@ fn log_vehicle_static(
                 .with_colors([rerun::Color::from_rgb(40, 200, 120)]),
         ))?;
     }
-    let signals = format!("signals/{name}");
-    let estimator = v.estimator_enabled();
     let n = v.rotors().len();
-    let per_rotor =
-        |suffix: &str| -> Vec<String> { (1..=n).map(|i| format!("rotor{i}{suffix}")).collect() };
-    let with_est = |names: &[&str]| -> Vec<String> {
-        let k = if estimator {
-            names.len()
-        } else {
-            names.len() - 1
-        };
-        names[..k].iter().map(|s| s.to_string()).collect()
-    };
-    let mut currents = per_rotor("");
-    currents.extend(per_rotor(" measured"));
-    let mut heights = per_rotor("");
-    if estimator {
-        heights.extend(per_rotor(" estimated"));
+    let layout = Layout::of(v);
+    let mut panels = Vec::with_capacity(layout.panels().len());
+    for (panel, members) in layout.panels() {
+        let entity = format!("{}/{}", signals_entity(name), panel.key);
+        e(rec.log_static(
+            entity.as_str(),
+            &rerun::SeriesLines::new()
+                .with_names(members.iter().map(|&i| layout.names()[i].clone())),
+        ))?;
+        panels.push((entity, members.clone()));
     }
-    let pitch_names: &[&str] = if v.as_bench().is_some() {
-        &["pitch", "pitch_ref", "pitch_est"]
-    } else {
-        &["pitch", "pitch_est"]
-    };
-    let mut series: Vec<(&str, Vec<String>)> = vec![
-        ("z_m", with_est(&["z", "z_ref", "z_est"])),
-        ("pitch_rad", with_est(pitch_names)),
-        ("current_a", currents),
-        ("thrust_n", per_rotor("")),
-        ("ge_factor", per_rotor("")),
-        ("rotor_height_m", heights),
-        ("omega_rad_s", per_rotor("")),
-    ];
     let mut trail = None;
     if let Some(q) = v.as_multirotor() {
-        series.push(("roll_rad", with_est(&["roll", "roll_est"])));
-        series.push(("position_error_m", vec!["x".into(), "y".into(), "z".into()]));
-        series.push((
-            "wind_m_s",
-            ["x", "y", "z", "downwash"].map(String::from).to_vec(),
-        ));
-        if q.sample().nav.is_some() {
-            series.push((
-                "nav_z_m",
-                ["z", "filter", "barometer", "GNSS"]
-                    .map(String::from)
-                    .to_vec(),
-            ));
-        }
-        series.push(("power_draw_w", vec!["power drawn".into()]));
-        if q.battery().is_some() {
-            series.push(("soc", vec!["state of charge".into()]));
-            series.push(("battery_current_a", vec!["battery current".into()]));
-        }
         if let Some(t) = q.trajectory() {
             let (t0, t1) = t.lap_times_s.first().copied().unwrap_or((0.0, 0.0));
             let k = 400;
@@ -288,26 +283,6 @@ fn log_vehicle_static(
             points: std::collections::VecDeque::with_capacity(trail_capacity()),
             next_s: 0.0,
         });
-    }
-    if v.link().is_some() {
-        series.push(("power_w", vec!["received".into(), "input".into()]));
-        if v.link().is_some_and(|l| l.chain.is_some()) {
-            series.push(("charger_a", vec!["pad I1".into(), "charge current".into()]));
-            series.push(("charger_v", vec!["DC link".into(), "battery".into()]));
-            series.push((
-                "charger_state",
-                vec![
-                    "pad (0 off, 1 starting, 2 on, 3 limited)".into(),
-                    "charger (0 idle, 1 CC, 2 CV, 3 input limited, 4 done)".into(),
-                ],
-            ));
-        }
-    }
-    for (entity, names) in series {
-        e(rec.log_static(
-            format!("{signals}/{entity}"),
-            &rerun::SeriesLines::new().with_names(names),
-        ))?;
     }
     if let Some(f) = &fleet {
         e(rec.log_static(
@@ -332,8 +307,8 @@ fn log_vehicle_static(
         } else {
             0.0
         },
-        signals,
-        estimator,
+        layout,
+        panels,
         trail,
         fleet,
     })
@@ -716,102 +691,51 @@ fn log_vehicle(
             &rerun::Transform3D::from_translation_rotation(f3(t), quat(q)),
         )?;
     }
-    let sig = |k: &str| format!("{}/{k}", vr.signals);
-    let k = if vr.estimator { 3 } else { 2 };
-    match v.sample() {
-        SampleRef::Bench(s) => {
-            rec.log(
-                sig("z_m"),
-                &rerun::Scalars::new([s.z_m, s.z_ref_m, s.z_est_m].into_iter().take(k)),
-            )?;
-            rec.log(
-                sig("pitch_rad"),
-                &rerun::Scalars::new(
-                    [s.pitch_rad, s.pitch_ref_rad, s.pitch_est_rad]
-                        .into_iter()
-                        .take(k),
-                ),
-            )?;
-            if let Some(f) = &vr.fleet {
-                rec.log(format!("{f}/z_m"), &rerun::Scalars::single(s.z_m))?;
-            }
+    buf.clear();
+    vr.layout.visit(v, |x| buf.push(x));
+    for (entity, members) in &vr.panels {
+        rec.log(
+            entity.as_str(),
+            &rerun::Scalars::new(members.iter().map(|&i| buf[i])),
+        )?;
+    }
+    if let Some(f) = &vr.fleet {
+        let (z, soc) = match v.sample() {
+            SampleRef::Bench(s) => (s.z_m, None),
+            SampleRef::Multirotor(s) => (
+                s.position_m[2],
+                v.as_multirotor()
+                    .is_some_and(|q| q.battery().is_some())
+                    .then_some(s.soc),
+            ),
+        };
+        rec.log(format!("{f}/z_m"), &rerun::Scalars::single(z))?;
+        if let Some(soc) = soc {
+            rec.log(format!("{f}/soc"), &rerun::Scalars::single(soc))?;
         }
-        SampleRef::Multirotor(s) => {
-            rec.log(
-                sig("z_m"),
-                &rerun::Scalars::new(
-                    [
-                        s.position_m[2],
-                        s.position_ref_m[2],
-                        s.z_est_m + s.position_m[2] - s.height_m,
-                    ]
-                    .into_iter()
-                    .take(k),
-                ),
-            )?;
-            rec.log(
-                sig("pitch_rad"),
-                &rerun::Scalars::new([s.rpy_rad[1], s.pitch_est_rad].into_iter().take(k - 1)),
-            )?;
-            if let Some(f) = &vr.fleet {
-                rec.log(format!("{f}/z_m"), &rerun::Scalars::single(s.position_m[2]))?;
-                if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
-                    rec.log(format!("{f}/soc"), &rerun::Scalars::single(s.soc))?;
-                }
+    }
+    if let SampleRef::Multirotor(s) = v.sample()
+        && let Some(trail) = vr.trail.as_mut()
+    {
+        let here = f3(s.position_m);
+        let t = sim.time_s();
+        if t >= trail.next_s {
+            if trail.points.len() == trail_capacity() {
+                trail.points.pop_front();
             }
-            rec.log(
-                sig("roll_rad"),
-                &rerun::Scalars::new([s.rpy_rad[0], s.roll_est_rad].into_iter().take(k - 1)),
-            )?;
-            let err = [0, 1, 2].map(|i| s.position_m[i] - s.position_ref_m[i]);
-            rec.log(sig("position_error_m"), &rerun::Scalars::new(err))?;
-            let w = s.wind_m_s;
-            rec.log(
-                sig("wind_m_s"),
-                &rerun::Scalars::new([w[0], w[1], w[2], -s.downwash_m_s]),
-            )?;
-            if let Some(n) = &s.nav {
-                rec.log(
-                    sig("nav_z_m"),
-                    &rerun::Scalars::new([
-                        s.position_m[2],
-                        n.ekf_position_m[2],
-                        n.baro_m,
-                        n.gnss_m[2],
-                    ]),
-                )?;
-            }
-            if v.as_multirotor().is_some_and(|q| q.battery().is_some()) {
-                rec.log(sig("soc"), &rerun::Scalars::single(s.soc))?;
-                rec.log(
-                    sig("battery_current_a"),
-                    &rerun::Scalars::single(s.battery_current_a),
-                )?;
-            }
-            rec.log(sig("power_draw_w"), &rerun::Scalars::single(s.power_draw_w))?;
-            if let Some(trail) = vr.trail.as_mut() {
-                let here = f3(s.position_m);
-                let t = sim.time_s();
-                if t >= trail.next_s {
-                    if trail.points.len() == trail_capacity() {
-                        trail.points.pop_front();
-                    }
-                    trail.points.push_back(here);
-                    trail.next_s = t + TRAIL_SAMPLE_S;
-                }
-                let strip: Vec<[f32; 3]> = trail
-                    .points
-                    .iter()
-                    .copied()
-                    .chain(std::iter::once(here))
-                    .collect();
-                rec.log(
-                    trail.entity.as_str(),
-                    &rerun::LineStrips3D::new([strip])
-                        .with_colors([rerun::Color::from_rgb(255, 200, 60)]),
-                )?;
-            }
+            trail.points.push_back(here);
+            trail.next_s = t + TRAIL_SAMPLE_S;
         }
+        let strip: Vec<[f32; 3]> = trail
+            .points
+            .iter()
+            .copied()
+            .chain(std::iter::once(here))
+            .collect();
+        rec.log(
+            trail.entity.as_str(),
+            &rerun::LineStrips3D::new([strip]).with_colors([rerun::Color::from_rgb(255, 200, 60)]),
+        )?;
     }
     let rotors = v.rotors();
     for (r, arrow) in rotors.iter().zip(&vr.arrow_paths) {
@@ -825,161 +749,5 @@ fn log_vehicle(
                 .with_colors([rerun::Color::from_rgb(230, 60, 60)]),
         )?;
     }
-    let mut per_rotor = |entity: String,
-                         f: &dyn Fn(&RotorSample) -> f64,
-                         g: Option<&dyn Fn(&RotorSample) -> f64>| {
-        buf.clear();
-        buf.extend(rotors.iter().map(f));
-        if let Some(g) = g {
-            buf.extend(rotors.iter().map(g));
-        }
-        rec.log(entity, &rerun::Scalars::new(buf.iter().copied()))
-    };
-    per_rotor(sig("thrust_n"), &|r| r.thrust_n, None)?;
-    per_rotor(sig("ge_factor"), &|r| r.ge_factor, None)?;
-    per_rotor(sig("omega_rad_s"), &|r| r.omega_rad_s, None)?;
-    per_rotor(
-        sig("current_a"),
-        &|r| r.current_a,
-        Some(&|r| r.current_meas_a),
-    )?;
-    if vr.estimator {
-        per_rotor(
-            sig("rotor_height_m"),
-            &|r| r.height_m,
-            Some(&|r| r.height_est_m),
-        )?;
-    } else {
-        per_rotor(sig("rotor_height_m"), &|r| r.height_m, None)?;
-    }
-    if let Some(l) = v.link() {
-        rec.log(sig("coupling_k"), &rerun::Scalars::single(l.k.abs()))?;
-        if let Some(c) = &l.chain {
-            rec.log(
-                sig("charger_a"),
-                &rerun::Scalars::new([c.i1_a, c.i_charge_a]),
-            )?;
-            rec.log(
-                sig("charger_v"),
-                &rerun::Scalars::new([c.v_dc_v, c.battery_v]),
-            )?;
-            rec.log(
-                sig("charger_state"),
-                &rerun::Scalars::new([
-                    f64::from(c.pad_state.code()),
-                    f64::from(c.charger_mode.code()),
-                ]),
-            )?;
-        }
-        rec.log(
-            sig("efficiency"),
-            &rerun::Scalars::single(l.power.efficiency),
-        )?;
-        rec.log(
-            sig("power_w"),
-            &rerun::Scalars::new([l.power.load_w, l.power.input_w]),
-        )?;
-    }
     Ok(())
-}
-
-/// Decodes an `.rrd` file with rerun's own decoder and returns, per entity path, the number of
-/// rows logged on the `sim_time` timeline (static rows are not counted).
-pub fn entity_row_counts(path: &Path) -> Result<std::collections::BTreeMap<String, usize>> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let reader = std::io::BufReader::new(file);
-    let mut counts = std::collections::BTreeMap::new();
-    let decoder = DecoderApp::decode_eager(reader).map_err(|e| rec_err(path, e))?;
-    for msg in decoder {
-        let msg = msg.map_err(|e| rec_err(path, e))?;
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg {
-            if store.kind() != rerun::StoreKind::Recording {
-                continue;
-            }
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
-            if chunk.is_static() {
-                counts.entry(chunk.entity_path().to_string()).or_insert(0);
-                continue;
-            }
-            *counts.entry(chunk.entity_path().to_string()).or_insert(0) += chunk.num_rows();
-        }
-    }
-    Ok(counts)
-}
-
-/// The entity paths of the blueprint stored in an `.rrd` file (`viewport`, `container/<id>`,
-/// `view/<id>`, panels), decoded with rerun's own decoder.
-pub fn blueprint_entities(path: &Path) -> Result<std::collections::BTreeSet<String>> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let decoder =
-        DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| rec_err(path, e))?;
-    let mut out = std::collections::BTreeSet::new();
-    for msg in decoder {
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))?
-            && store.kind() == rerun::StoreKind::Blueprint
-        {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
-            out.insert(chunk.entity_path().to_string());
-        }
-    }
-    Ok(out)
-}
-
-/// Decodes an `.rrd` file and returns, per entity path of the recording (not the blueprint),
-/// the instances logged of each component (`"Mesh3D:vertex_positions"` → the vertices, summed
-/// over every row, static or not).
-pub fn component_instance_counts(
-    path: &Path,
-) -> Result<std::collections::BTreeMap<String, std::collections::BTreeMap<String, usize>>> {
-    use rerun::external::re_log_encoding::DecoderApp;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let decoder =
-        DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| rec_err(path, e))?;
-    let mut out: std::collections::BTreeMap<String, std::collections::BTreeMap<String, usize>> =
-        Default::default();
-    for msg in decoder {
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))?
-            && store.kind() == rerun::StoreKind::Recording
-        {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
-            let entity = out.entry(chunk.entity_path().to_string()).or_default();
-            for d in chunk.component_descriptors() {
-                let n = chunk
-                    .raw_component_array(d.component)
-                    .map_or(0, |a| a.len());
-                *entity.entry(d.component.to_string()).or_insert(0) += n;
-            }
-        }
-    }
-    Ok(out)
-}
-
-/// The names of the views in the blueprint stored in an `.rrd` file (their `display_name`).
-pub fn blueprint_view_names(path: &Path) -> Result<std::collections::BTreeSet<String>> {
-    use rerun::external::arrow::array::{Array, StringArray};
-    use rerun::external::re_log_encoding::DecoderApp;
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let decoder =
-        DecoderApp::decode_eager(std::io::BufReader::new(file)).map_err(|e| rec_err(path, e))?;
-    let mut out = std::collections::BTreeSet::new();
-    for msg in decoder {
-        if let rerun::log::LogMsg::ArrowMsg(store, arrow) = msg.map_err(|e| rec_err(path, e))?
-            && store.kind() == rerun::StoreKind::Blueprint
-        {
-            let chunk = rerun::log::Chunk::from_arrow_msg(&arrow).map_err(|e| rec_err(path, e))?;
-            for d in chunk.component_descriptors() {
-                if d.component.as_str() != "ViewBlueprint:display_name" {
-                    continue;
-                }
-                if let Some(a) = chunk.raw_component_array(d.component)
-                    && let Some(names) = a.as_any().downcast_ref::<StringArray>()
-                {
-                    out.extend(names.iter().flatten().map(str::to_string));
-                }
-            }
-        }
-    }
-    Ok(out)
 }

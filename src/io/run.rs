@@ -1,6 +1,6 @@
-//! The runner: drives a [`Simulation`] to the world's duration and feeds the observers — each
-//! vehicle's metrics accumulator every step, its CSV and the recording at their decimations, a
-//! progress bar on a terminal. A diverging run stops with its error, and everything written up
+//! The runner: drives a [`Simulation`] to the world's duration and feeds its [`Observer`]s —
+//! each vehicle's metrics accumulator every step, its CSV and the recording at their
+//! decimations, a progress bar on a terminal, and any a caller adds ([`run_observed`]). A diverging run stops with its error, and everything written up
 //! to then is flushed and kept (`metrics.json` records the error).
 //!
 //! Outputs: `DIR/metrics.json` (the world's), and per vehicle `DIR/<name>/timeseries.csv` and
@@ -12,6 +12,7 @@ use super::metrics::multirotor::{LapConfig, MultirotorAccumulator};
 use super::metrics::{FleetTotals, VehicleMetrics, WorldMetrics};
 use crate::config::world::World;
 use crate::error::{Error, Result};
+pub use crate::io::observer::Observer;
 use crate::io::progress::Progress;
 use crate::sim::{SampleRef, Simulation, Vehicle};
 use std::path::{Path, PathBuf};
@@ -78,6 +79,53 @@ impl RunOutcome {
     }
 }
 
+/// Each vehicle's CSV rows, every `every` steps.
+struct CsvRows {
+    writers: Vec<CsvWriter>,
+    every: u64,
+}
+
+impl Observer for CsvRows {
+    fn observe(&mut self, sim: &Simulation, step: u64) -> Result<()> {
+        if step.is_multiple_of(self.every) {
+            for (c, v) in self.writers.iter_mut().zip(sim.vehicles()) {
+                c.row(v)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _sim: &Simulation) -> Result<()> {
+        self.writers.iter_mut().try_for_each(CsvWriter::flush)
+    }
+}
+
+/// Each vehicle's metrics, every step.
+struct Accumulators(Vec<Accumulator>);
+
+impl Observer for Accumulators {
+    fn observe(&mut self, sim: &Simulation, _step: u64) -> Result<()> {
+        for (a, v) in self.0.iter_mut().zip(sim.vehicles()) {
+            a.add(v);
+        }
+        Ok(())
+    }
+}
+
+impl Observer for Progress {
+    fn observe(&mut self, _sim: &Simulation, step: u64) -> Result<()> {
+        if step.is_multiple_of(1000) {
+            self.set_position(step);
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _sim: &Simulation) -> Result<()> {
+        self.finish_and_clear();
+        Ok(())
+    }
+}
+
 /// A vehicle's accumulator.
 enum Accumulator {
     Bench(BenchAccumulator),
@@ -126,6 +174,16 @@ impl Accumulator {
 /// Runs `world` and writes the outputs. An output folder or recording that cannot be written
 /// is refused before the simulation is built.
 pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
+    run_observed(world, opts, &mut [])
+}
+
+/// Runs `world` as [`run`] does, with `observers` watching every step after the built-in ones
+/// (metrics, CSV, recording, progress bar).
+pub fn run_observed(
+    world: &World,
+    opts: &RunOptions,
+    observers: &mut [&mut dyn Observer],
+) -> Result<RunOutcome> {
     if let Some(dir) = &opts.out_dir {
         check_writable(dir)?;
     }
@@ -140,7 +198,13 @@ pub fn run(world: &World, opts: &RunOptions) -> Result<RunOutcome> {
     let built = Instant::now();
     let mut sim = Simulation::new(world)?;
     sim.set_threads(opts.threads)?;
-    run_built(world, &mut sim, opts, built.elapsed().as_secs_f64())
+    run_built(
+        world,
+        &mut sim,
+        opts,
+        built.elapsed().as_secs_f64(),
+        observers,
+    )
 }
 
 /// Creates `dir` if needed and checks that a file can be written in it.
@@ -157,35 +221,41 @@ pub fn run_simulation(
     sim: &mut Simulation,
     opts: &RunOptions,
 ) -> Result<RunOutcome> {
-    run_built(world, sim, opts, 0.0)
+    run_built(world, sim, opts, 0.0, &mut [])
 }
 
-/// The run of a simulation that took `build_time_s` to build (reported in `metrics.json`).
+/// The run of a simulation that took `build_time_s` to build (reported in `metrics.json`),
+/// watched by the built-in observers and `extra`.
 fn run_built(
     world: &World,
     sim: &mut Simulation,
     opts: &RunOptions,
     build_time_s: f64,
+    extra: &mut [&mut dyn Observer],
 ) -> Result<RunOutcome> {
-    let mut csvs: Vec<CsvWriter> = Vec::new();
+    let spec = &world.spec;
+    let mut csv = CsvRows {
+        writers: Vec::new(),
+        every: u64::from(spec.output.decimation),
+    };
     if let Some(dir) = &opts.out_dir {
         for v in sim.vehicles() {
             let vdir = dir.join(v.name());
             std::fs::create_dir_all(&vdir).map_err(|e| Error::io(&vdir, e))?;
-            csvs.push(CsvWriter::create(&vdir.join("timeseries.csv"), v)?);
+            csv.writers
+                .push(CsvWriter::create(&vdir.join("timeseries.csv"), v)?);
         }
     }
     #[cfg(feature = "rerun")]
-    let mut recorder = if opts.record.is_some() || opts.connect.is_some() {
+    let mut recording = if opts.record.is_some() || opts.connect.is_some() {
         let sinks = super::record::Sinks {
             file: opts.record.as_deref(),
             viewer_url: opts.connect.as_deref(),
         };
-        Some(super::record::Recorder::create(
-            &sinks,
-            sim,
-            Some(world.spec.metrics.target_gap_m),
-        )?)
+        Some(super::record::Recording::new(
+            super::record::Recorder::create(&sinks, sim, Some(spec.metrics.target_gap_m))?,
+            u64::from(spec.output.record_decimation),
+        ))
     } else {
         None
     };
@@ -196,73 +266,74 @@ fn run_built(
             message: "this build has no recording support (cargo feature `rerun` is off)".into(),
         });
     }
-    let mut accs: Vec<Accumulator> = sim
-        .vehicles()
-        .iter()
-        .map(|v| Accumulator::new(world, v))
-        .collect();
-    let spec = &world.spec;
+    let mut accs = Accumulators(
+        sim.vehicles()
+            .iter()
+            .map(|v| Accumulator::new(world, v))
+            .collect(),
+    );
     let total_steps = (spec.duration_s / spec.dt_s).round() as u64;
-    let bar = Progress::new(
+    let mut bar = Progress::new(
         opts.progress,
         total_steps,
         "{bar:40} {pos}/{len} steps {per_sec} eta {eta}",
     );
-    let dec = u64::from(spec.output.decimation);
-    #[cfg(feature = "rerun")]
-    let rec_dec = u64::from(spec.output.record_decimation);
     let started = Instant::now();
     let first = sim.steps();
     let mut error = None;
-    loop {
-        let k = sim.steps();
-        for (a, v) in accs.iter_mut().zip(sim.vehicles()) {
-            a.add(v);
+    {
+        // The built-in observers in the order they see each step, then the caller's.
+        let mut observers: Vec<&mut dyn Observer> = vec![&mut accs, &mut csv];
+        #[cfg(feature = "rerun")]
+        if let Some(r) = recording.as_mut() {
+            observers.push(r);
         }
-        if k.is_multiple_of(dec) {
-            for (c, v) in csvs.iter_mut().zip(sim.vehicles()) {
-                c.row(v)?;
+        observers.push(&mut bar);
+        for o in extra.iter_mut() {
+            observers.push(&mut **o);
+        }
+        for o in observers.iter_mut() {
+            o.start(sim)?;
+        }
+        loop {
+            let k = sim.steps();
+            for o in observers.iter_mut() {
+                o.observe(sim, k)?;
+            }
+            if k >= total_steps {
+                break;
+            }
+            if opts
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed))
+            {
+                error = Some(Error::Interrupted { t_s: sim.time_s() });
+                break;
+            }
+            if let Err(e) = sim.step() {
+                error = Some(e);
+                break;
             }
         }
-        #[cfg(feature = "rerun")]
-        if let Some(r) = recorder.as_mut().filter(|_| k.is_multiple_of(rec_dec)) {
-            r.log(sim)?;
-        }
-        if k >= total_steps {
-            break;
-        }
-        if opts
-            .stop
-            .as_ref()
-            .is_some_and(|s| s.load(Ordering::Relaxed))
-        {
-            error = Some(Error::Interrupted { t_s: sim.time_s() });
-            break;
-        }
-        if let Err(e) = sim.step() {
-            error = Some(e);
-            break;
-        }
-        if k.is_multiple_of(1000) {
-            bar.set_position(k);
+        // Every observer but the recording flushes here (a CSV that cannot be flushed is the
+        // run's error); the recording is finished before the metrics are written, and its
+        // error (a file that could not be flushed) is returned after them, so that nothing
+        // else is lost.
+        for o in observers.iter_mut() {
+            o.finish(sim)?;
         }
     }
-    bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    for c in &mut csvs {
-        c.flush()?;
-    }
-    // The recording is finished before the metrics are written, and its error (a file that
-    // could not be flushed) is returned after them, so that nothing else is lost.
     #[cfg(feature = "rerun")]
-    let recorded = recorder.map(|r| r.finish());
+    let recorded = recording.map(super::record::Recording::into_warnings);
     #[cfg(not(feature = "rerun"))]
     let recorded: Option<Result<Vec<String>>> = None;
     let contacts = sim.contacts();
     let vehicles: Vec<(String, VehicleMetrics)> = sim
         .vehicles()
         .iter()
-        .zip(&accs)
+        .zip(&accs.0)
         .map(|(v, a)| {
             let mut m = a.finish();
             if let (VehicleMetrics::Multirotor(m), Vehicle::Multirotor(q)) = (&mut m, v) {

@@ -14,11 +14,11 @@
 
 mod chart;
 pub mod sizing;
-mod table;
 
-pub use table::Columns;
+pub use crate::io::table::Columns;
 
 use crate::error::{Error, Result};
+use crate::io::columns::Table;
 use crate::io::sweep::SweepRow;
 use chart::{Line, PALETTE, Panel};
 use std::path::{Path, PathBuf};
@@ -98,10 +98,24 @@ fn vehicle_figures(
     dir: &Path,
 ) -> Result<Vec<PathBuf>> {
     let Some(t) = c.get("t_s") else {
-        unreachable!("plot_run checks the time column of {name} before drawing into {dir:?}")
+        return Err(Error::invalid(
+            dir,
+            "t_s",
+            format!("the CSV of `{name}` has no time column"),
+        ));
     };
     let mut out = Vec::new();
-    let bench = c.get("x_m").is_none();
+    let bench = match Table::of_header(c.names()) {
+        Some(Table::Bench) => true,
+        Some(Table::Multirotor) => false,
+        None => {
+            return Err(Error::invalid(
+                dir,
+                "timeseries.csv",
+                format!("the CSV of `{name}` holds neither a bench's nor a multirotor's columns"),
+            ));
+        }
+    };
     // Height and attitude, in mm and mrad.
     let z: Vec<Option<Vec<f64>>> = ["z_m", "z_ref_m", "z_est_m"]
         .iter()

@@ -1,10 +1,14 @@
-//! A recording made in a test holds the expected entities and one sample per logged step,
-//! checked by decoding it with rerun's own decoder.
+//! A recording made in a test holds the expected entities and one sample per logged step, and
+//! its signals are exactly the vehicle's CSV columns; checked by decoding it with rerun's own
+//! decoder.
 #![cfg(feature = "rerun")]
 
+#[path = "../../tests/common.rs"]
 mod common;
+mod rrd;
 
 use dronecoil::io::run::{RunOptions, run};
+use rrd::{blueprint_entities, blueprint_view_names, entity_row_counts};
 
 #[test]
 fn recording_holds_scene_and_one_sample_per_logged_step() {
@@ -20,17 +24,17 @@ fn recording_holds_scene_and_one_sample_per_logged_step() {
     };
     let out = run(&world, &opts).unwrap();
     assert!(out.error.is_none());
-    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    let counts = entity_row_counts(&rrd);
     // 1000 steps, logged every 20 plus t = 0.
     let logged = 1000 / 20 + 1;
     for e in [
-        "/signals/bench/z_m",
-        "/signals/bench/pitch_rad",
-        "/signals/bench/current_a",
-        "/signals/bench/thrust_n",
+        "/signals/bench/height",
+        "/signals/bench/pitch",
+        "/signals/bench/rotor_current",
+        "/signals/bench/rotor_thrust",
         "/signals/bench/ge_factor",
-        "/signals/bench/rotor_height_m",
-        "/signals/bench/omega_rad_s",
+        "/signals/bench/rotor_height",
+        "/signals/bench/rotor_speed",
         "/world/bench/beam",
         "/world/bench/thrust/rotor1",
         "/world/bench/thrust/rotor2",
@@ -64,12 +68,13 @@ fn recording_of_a_charging_world_holds_the_coils_and_the_link_signals() {
         ..Default::default()
     };
     run(&world, &opts).unwrap();
-    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    let counts = entity_row_counts(&rrd);
     let logged = 500 / 20 + 1;
     for e in [
-        "/signals/bench/coupling_k",
-        "/signals/bench/efficiency",
-        "/signals/bench/power_w",
+        "/signals/bench/coupling",
+        "/signals/bench/mutual",
+        "/signals/bench/link_gap",
+        "/signals/bench/link_power",
     ] {
         assert_eq!(counts.get(e).copied(), Some(logged), "{e}: {counts:?}");
     }
@@ -95,14 +100,14 @@ fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
         ..Default::default()
     };
     run(&world, &opts).unwrap();
-    let counts = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    let counts = entity_row_counts(&rrd);
     let logged = 200 / 20 + 1;
     for q in ["quad1", "quad2", "quad3"] {
         for e in [
             format!("/world/{q}/base"),
             format!("/world/{q}/thrust/rotor4"),
-            format!("/signals/{q}/z_m"),
-            format!("/signals/{q}/roll_rad"),
+            format!("/signals/{q}/position"),
+            format!("/signals/{q}/attitude"),
             // The fleet overview's line of each vehicle.
             format!("/fleet/{q}/z_m"),
         ] {
@@ -121,7 +126,7 @@ fn recording_of_a_fleet_has_each_vehicle_under_its_name() {
         ..Default::default()
     };
     run(&single, &opts).unwrap();
-    let counts = dronecoil::io::record::entity_row_counts(&rrd1).unwrap();
+    let counts = entity_row_counts(&rrd1);
     assert!(
         counts.keys().all(|k| !k.starts_with("/fleet/")),
         "{counts:?}"
@@ -139,10 +144,10 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ..Default::default()
         };
         assert!(run(&world, &opts).unwrap().error.is_none());
-        let bp = dronecoil::io::record::blueprint_entities(&rrd).unwrap();
+        let bp = blueprint_entities(&rrd);
         assert!(bp.iter().any(|e| e.contains("viewport")), "{bp:?}");
         // The recording's own entities are not in the blueprint, and vice versa.
-        let data = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+        let data = entity_row_counts(&rrd);
         assert!(
             data.keys()
                 .all(|k| !k.contains("viewport") && !k.contains("/view/"))
@@ -153,7 +158,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             .filter_map(|e| e.strip_prefix("/view/"))
             .map(|rest| rest.split('/').next().unwrap_or(rest).to_string())
             .collect();
-        let names = dronecoil::io::record::blueprint_view_names(&rrd).unwrap();
+        let names = blueprint_view_names(&rrd);
         (ids.len(), names)
     };
     let has = |names: &std::collections::BTreeSet<String>, want: &[&str]| {
@@ -161,46 +166,52 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             assert!(names.contains(*w), "no view named {w:?} in {names:?}");
         }
     };
-    // A bench: the 3D view and its legend, height and attitude, four rotor plots.
+    // A bench: the 3D view and its legend, height and pitch, seven rotor plots (current,
+    // thrust, ground-effect factor, height, speed, current ratio, estimate saturated).
     let (n, names) = views("bench_pad_offset.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 2 + 4);
+    assert_eq!(n, 2 + 2 + 7);
     has(
         &names,
         &[
             "world",
             "legend",
             "height z [m]",
-            "attitude [rad]",
+            "pitch [rad]",
             "rotor current [A]",
             "rotor thrust [N]",
             "ground-effect factor",
             "rotor height [m]",
+            "rotor speed [rad/s]",
         ],
     );
-    // A quadrotor with battery and a regulated link: plus power, state of charge, battery
-    // current, position error, the wind, three link plots and three of the charger.
+    // A quadrotor with battery and a regulated link: position, surface height, attitude,
+    // current-based tilt, velocity, rates, modes (7); the seven rotor plots; power, state of
+    // charge, battery current and voltage, discharged (5); coupling, mutual inductance, gap,
+    // link power, link state (5); the charger's currents, voltages, powers, states (4); the air.
     let (n, names) = views("quad_hover_pad.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 2 + 4 + 8 + 3);
+    assert_eq!(n, 2 + 7 + 7 + 5 + 5 + 4 + 1);
     has(
         &names,
         &[
+            "position, world frame [m]",
+            "height above the surface [m]",
             "power drawn [W]",
             "state of charge",
             "battery current [A]",
-            "position error [m]",
-            "wind at the vehicle [m/s]",
-            "coupling k",
-            "link efficiency",
+            "coupling k and link efficiency",
             "link power [W]",
             "charger currents [A]",
             "charger voltages [V]",
             "pad state, charger mode",
+            "air at the vehicle [m/s]",
         ],
     );
-    // With navigation sensors: the height from the truth, the filter and the sensors too.
+    // The same with navigation sensors: the eleven sensor and filter plots too (gyro, specific
+    // force, height, horizontal position, velocity, attitude, z deviation, NEES, the two
+    // biases, the flags).
     let (n_nav, names) = views("quad_patrol_wind.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n_nav, n + 1);
-    has(&names, &["height: truth, filter, sensors [m]"]);
+    assert_eq!(n_nav, n + 11);
+    has(&names, &["height: sensors and filter [m]", "filter NEES"]);
     // A fleet of three: an overview (every height, every state of charge, the contacts) and a
     // tab each.
     let (n, names) = views(
@@ -211,7 +222,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ("coil.table.enabled", "false"),
         ],
     );
-    assert_eq!(n, 2 + 3 + 3 * (2 + 4 + 8 + 3));
+    assert_eq!(n, 2 + 3 + 3 * (7 + 7 + 5 + 5 + 4 + 1));
     has(
         &names,
         &[
@@ -222,9 +233,76 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
     );
 }
 
+/// The CSV header of `dir/<vehicle>/timeseries.csv`.
+fn csv_header(dir: &std::path::Path, vehicle: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join(vehicle).join("timeseries.csv")).expect("a CSV");
+    let first = text.lines().next().expect("a header");
+    first.split(',').map(str::to_string).collect()
+}
+
+#[test]
+fn every_csv_column_is_a_recorded_series_and_every_recorded_series_a_csv_column() {
+    // A bench, a multirotor with navigation sensors, and a fleet of multirotors on a regulated
+    // link (battery, receiver, charger).
+    for (world, overrides, vehicles) in [
+        (
+            "bench_ipt.toml",
+            vec![("duration_s", "0.05")],
+            vec!["bench"],
+        ),
+        (
+            "quad_patrol_wind.toml",
+            vec![("duration_s", "0.05")],
+            vec!["quad"],
+        ),
+        (
+            "quad_hover_pad.toml",
+            vec![
+                ("duration_s", "0.05"),
+                ("vehicle.quad.count", "2"),
+                ("coil.table.enabled", "false"),
+            ],
+            vec!["quad1", "quad2"],
+        ),
+    ] {
+        let world = common::load(world, &overrides);
+        let dir = tempfile::tempdir().unwrap();
+        let rrd = dir.path().join("signals.rrd");
+        let opts = RunOptions {
+            out_dir: Some(dir.path().to_path_buf()),
+            record: Some(rrd.clone()),
+            ..Default::default()
+        };
+        assert!(run(&world, &opts).unwrap().error.is_none());
+        let series = rrd::series_names(&rrd);
+        let rows = entity_row_counts(&rrd);
+        for v in vehicles {
+            let header = csv_header(dir.path(), v);
+            assert_eq!(header.first().map(String::as_str), Some("t_s"));
+            let prefix = format!("/signals/{v}/");
+            let mut recorded: Vec<String> = Vec::new();
+            for (entity, names) in series.iter().filter(|(e, _)| e.starts_with(&prefix)) {
+                assert!(
+                    rows.get(entity).copied().unwrap_or(0) > 0,
+                    "{entity} has no rows"
+                );
+                recorded.extend(names.iter().cloned());
+            }
+            let mut csv: Vec<String> = header[1..].to_vec();
+            csv.sort();
+            recorded.sort();
+            assert_eq!(
+                csv, recorded,
+                "{v}: the CSV's columns (less the time, the recording's timeline) and the recording's series"
+            );
+        }
+    }
+}
+
 #[test]
 fn the_recording_draws_windings_meshes_trails_and_a_coupling_map_per_pad() {
-    use dronecoil::io::record::{COUPLING_MAP_POINTS, component_instance_counts};
+    use dronecoil::io::record::COUPLING_MAP_POINTS;
+    use rrd::component_instance_counts;
     let world = common::load(
         "quad_patrol.toml",
         &[
@@ -242,7 +320,7 @@ fn the_recording_draws_windings_meshes_trails_and_a_coupling_map_per_pad() {
         ..Default::default()
     };
     assert!(run(&world, &opts).unwrap().error.is_none());
-    let c = component_instance_counts(&rrd).unwrap();
+    let c = component_instance_counts(&rrd);
     let get = |e: &str, comp: &str| c.get(e).and_then(|m| m.get(comp)).copied();
     // Each pad: its windings (one closed strip per turn) and its coupling map, a grid of
     // COUPLING_MAP_POINTS² coloured vertices in two triangles per cell.
@@ -284,73 +362,8 @@ fn the_recording_draws_windings_meshes_trails_and_a_coupling_map_per_pad() {
         get("/world/quad/trail", "LineStrips3D:strips"),
         Some(logged)
     );
-    let rows = dronecoil::io::record::entity_row_counts(&rrd).unwrap();
+    let rows = entity_row_counts(&rrd);
     assert_eq!(rows.get("/world/quad/trail").copied(), Some(logged));
     // The legend says what the colours mean.
     assert_eq!(get("/legend", "TextDocument:text"), Some(1));
-}
-
-#[test]
-fn coupling_map_matches_maxwell_at_the_centre_and_neumann_off_it() {
-    use dronecoil::wpt::coil::{Coil, Turn};
-    use dronecoil::wpt::inductance::{circle_polyline, maxwell_coaxial, neumann_polylines};
-    let root = common::root();
-    let tx = Coil::load(&root.join("models/coils/paper_tx.toml")).unwrap();
-    let rx = Coil::load(&root.join("models/coils/paper_rx.toml")).unwrap();
-    let (gap, n) = (0.1, 21);
-    let map = dronecoil::wpt::map::CouplingMap::build(&tx, &rx, gap, 0.3, n);
-    let l = (tx.inductance_h * rx.inductance_h).sqrt();
-    let circles = |c: &Coil| -> Vec<(f64, f64)> {
-        c.turns
-            .iter()
-            .map(|t| match *t {
-                Turn::Circle { radius_m, z_m } => (radius_m, z_m),
-                _ => panic!("the paper's coils are circular"),
-            })
-            .collect()
-    };
-    // Centre: Maxwell's closed form for coaxial circles, summed over the turn pairs.
-    let centre: f64 = circles(&tx)
-        .iter()
-        .flat_map(|&(ra, za)| {
-            circles(&rx)
-                .into_iter()
-                .map(move |(rb, zb)| maxwell_coaxial(ra, rb, gap + zb - za))
-        })
-        .sum::<f64>()
-        / l;
-    let k_centre = map.k[(n / 2) * n + n / 2];
-    assert!(
-        (k_centre / centre.abs() - 1.0).abs() < 1e-9,
-        "{k_centre} vs {centre}"
-    );
-    // Off the axis: the Neumann double integral over polygons of each turn pair.
-    for (i, j) in [(12, 13), (14, 10), (17, 3)] {
-        let [x, y] = map.xy(i, j);
-        let mut m = 0.0;
-        for (ra, za) in circles(&tx) {
-            let a = circle_polyline(ra, za, 720);
-            for (rb, zb) in circles(&rx) {
-                let b: Vec<_> = circle_polyline(rb, zb, 720)
-                    .into_iter()
-                    .map(|p| p + rapier3d::na::Vector3::new(x, y, gap))
-                    .collect();
-                m += neumann_polylines(&a, &b);
-            }
-        }
-        let k = map.k[j * n + i];
-        assert!(
-            (k - (m / l).abs()).abs() < 2e-4 * centre.abs(),
-            "({x:.2}, {y:.2}): map {k}, Neumann {}",
-            m / l
-        );
-    }
-    // The peak is over the centre, and the grid is symmetric under (x, y) → (−x, −y).
-    assert_eq!(map.k_max(), k_centre);
-    for j in 0..n {
-        for i in 0..n {
-            let d = map.k[j * n + i] - map.k[(n - 1 - j) * n + (n - 1 - i)];
-            assert!(d.abs() <= 1e-9 * k_centre, "({i}, {j})");
-        }
-    }
 }

@@ -1,4 +1,6 @@
-//! A run's `timeseries.csv` read back as named numeric columns, for the figures.
+//! A run's `timeseries.csv` read back as named numeric columns (for the figures and the
+//! identification): an empty cell is NaN, anything else that is not a number an error at its
+//! line and column.
 
 use crate::error::{Error, Result};
 use std::path::Path;
@@ -30,8 +32,20 @@ impl Columns {
         let mut values = vec![Vec::new(); names.len()];
         for rec in r.records() {
             let rec = rec.map_err(|e| bad(e.position().map_or(0, |p| p.line()), e.to_string()))?;
-            for (col, cell) in values.iter_mut().zip(rec.iter()) {
-                col.push(cell.trim().parse().unwrap_or(f64::NAN));
+            let line = rec.position().map_or(0, |p| p.line()) as usize;
+            for (k, (col, cell)) in values.iter_mut().zip(rec.iter()).enumerate() {
+                let cell = cell.trim();
+                let v = if cell.is_empty() {
+                    f64::NAN
+                } else {
+                    cell.parse().map_err(|_| Error::Toml {
+                        path: path.to_path_buf(),
+                        line,
+                        column: k + 1,
+                        message: format!("`{cell}` in column `{}` is not a number", names[k]),
+                    })?
+                };
+                col.push(v);
             }
         }
         let rows = values.first().map_or(0, Vec::len);
@@ -42,6 +56,11 @@ impl Columns {
             ));
         }
         Ok(Self { names, values })
+    }
+
+    /// The column names, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
     }
 
     /// The column `name`, if the table has it.
