@@ -30,8 +30,8 @@ fn series(title: String, entities: impl IntoIterator<Item = String>) -> Containe
     TimeSeriesView::new(title).with_contents(entities).into()
 }
 
-/// One vehicle's tab: a grid of views per section of its signal table (motion, rotors,
-/// energy, air, navigation), one view a panel (`signals/<name>/<panel>`).
+/// One vehicle's tab: a tab per section of its signal table (motion, rotors, energy, air,
+/// navigation), each a grid of views, one view a panel (`signals/<name>/<panel>`).
 fn vehicle_tab(vehicle: &Vehicle) -> ContainerLike {
     let name = vehicle.name();
     let layout = Layout::of(vehicle);
@@ -48,14 +48,18 @@ fn vehicle_tab(vehicle: &Vehicle) -> ContainerLike {
         }
     }
     sections.sort_by_key(|(s, _)| *s);
-    let rows: Vec<ContainerLike> = sections
+    let tabs: Vec<ContainerLike> = sections
         .into_iter()
-        .map(|(_, views)| {
-            let columns = views.len().clamp(1, 4) as u32;
-            Grid::new(views).with_grid_columns(columns).into()
+        .map(|(section, views)| {
+            // Two columns up to four views, three beyond: each plot stays readable.
+            let columns = if views.len() <= 4 { 2 } else { 3 }.min(views.len()) as u32;
+            Grid::new(views)
+                .with_grid_columns(columns)
+                .with_name(section.title())
+                .into()
         })
         .collect();
-    Vertical::new(rows).with_name(name.to_string()).into()
+    Tabs::new(tabs).with_name(name.to_string()).into()
 }
 
 /// The blueprint of a recording of `sim`.

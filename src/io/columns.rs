@@ -39,6 +39,19 @@ pub enum Section {
     Air,
 }
 
+impl Section {
+    /// Its tab's title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Section::Motion => "motion",
+            Section::Rotors => "rotors",
+            Section::Energy => "energy",
+            Section::Navigation => "navigation",
+            Section::Air => "air",
+        }
+    }
+}
+
 /// A panel: signals of one unit that are read together (a view in the recording, an axis in a
 /// figure).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
