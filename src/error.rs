@@ -106,6 +106,21 @@ pub enum Error {
         /// What happened, with the voltages or powers.
         message: String,
     },
+    /// A batch ([`crate::batch::BatchSim`]) was asked for what it cannot do: no copies, a
+    /// wrong number of seeds or rotor commands, a vehicle, observation or copy it does not have.
+    #[error("{message}")]
+    Batch {
+        /// What was asked, and what the batch has.
+        message: String,
+    },
+    /// A copy of a batch could not go on (with [`crate::batch::OnError::Raise`]).
+    #[error("{}: {cause}", match copy { Some((i, seed)) => format!("copy {i} (seed {seed})"), None => "packed batch".to_string() })]
+    InBatch {
+        /// The copy and its seed (`None`: a packed batch, whose copies share one world).
+        copy: Option<(usize, u64)>,
+        /// The copy's error (in the message, not chained, so it is said once).
+        cause: Box<Error>,
+    },
     /// No Rerun viewer could be reached to stream to.
     #[error("viewer {url}: {message}")]
     Viewer {

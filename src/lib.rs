@@ -39,9 +39,11 @@
 //! | configuration | [`config`]: world files resolved into typed vehicle configs |
 //! | simulation | [`sim`]: the rapier world, the vehicles' stages, the step |
 //! | runs | [`io`]: the runner, outputs, sweeps, figures, the coupling curve over a world |
+//! | batches | [`batch`]: n seeded copies of a world stepped together, observed by CSV column |
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod batch;
 pub mod config;
 pub mod control;
 pub mod drive;
@@ -54,6 +56,7 @@ pub mod sim;
 pub(crate) mod util;
 pub mod wpt;
 
+pub use batch::{BatchOptions, BatchSim, OnError};
 pub use config::entry::VehicleSpec;
 pub use config::world::{World, WorldSpec};
 pub use error::{Error, Result};

@@ -40,6 +40,14 @@ const LAYERS: &[(&str, &[&str])] = &[
             "util", "error",
         ],
     ),
+    // Above the runs: a batch's observation is its vehicle's CSV columns (`io::columns`).
+    (
+        "batch",
+        &[
+            "io", "sim", "config", "wpt", "estimate", "sensors", "power", "control", "aero",
+            "drive", "util", "error",
+        ],
+    ),
 ];
 
 fn src() -> PathBuf {
