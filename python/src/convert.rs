@@ -48,7 +48,12 @@ pub fn plain(message: impl Into<String>) -> PyErr {
 /// `e` as the Python exception of its kind.
 pub fn error(e: Error) -> PyErr {
     let message = e.to_string();
-    let (path, line) = match &e {
+    // A batch's copy that could not go on raises its cause's kind, the copy in the message.
+    let mut leaf = &e;
+    while let Error::InBatch { cause, .. } = leaf {
+        leaf = cause;
+    }
+    let (path, line) = match leaf {
         Error::Toml { path, line, .. } | Error::Urdf { path, line, .. } => {
             (Some(path.clone()), Some(*line))
         }
@@ -56,7 +61,7 @@ pub fn error(e: Error) -> PyErr {
         Error::Io { path, .. } | Error::UnknownName { path, .. } => (Some(path.clone()), None),
         _ => (None, None),
     };
-    let err = match e {
+    let err = match leaf {
         Error::Toml { .. }
         | Error::Urdf { .. }
         | Error::Invalid { .. }
@@ -65,7 +70,7 @@ pub fn error(e: Error) -> PyErr {
         Error::Diverged { .. } | Error::Battery { .. } | Error::Interrupted { .. } => {
             SimulationError::new_err(message)
         }
-        Error::Command { .. } => CommandError::new_err(message),
+        Error::Command { .. } | Error::Batch { .. } => CommandError::new_err(message),
         _ => DronecoilError::new_err(message),
     };
     Python::attach(|py| {

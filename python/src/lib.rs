@@ -4,7 +4,8 @@
 //! - [`world::PyWorld`] — `World.load(path, overrides)`, `World.from_dict(d)`;
 //! - [`simulation::PySimulation`] — one world stepped from Python, its state as NumPy values
 //!   keyed like the CSV columns, setpoints and external rotor commands, `run()`;
-//! - [`batch::BatchSim`] — n seeded copies stepped together on rayon, `(n, …)` arrays in and out;
+//! - [`batch::PyBatchSim`] — [`dronecoil::batch::BatchSim`]'s n seeded copies stepped together,
+//!   `(n, …)` NumPy arrays in and out;
 //! - `sizing_json`, `coupling_json` and [`assets::assets_dir`]: the `sizing` and `coupling` commands,
 //!   and the shipped models for a package installed away from the repository.
 
@@ -13,7 +14,6 @@ use pyo3::prelude::*;
 pub mod assets;
 pub mod batch;
 pub mod convert;
-pub mod packed;
 pub mod simulation;
 pub mod world;
 
@@ -58,7 +58,7 @@ fn _dronecoil(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("CommandError", py.get_type::<convert::CommandError>())?;
     m.add_class::<world::PyWorld>()?;
     m.add_class::<simulation::PySimulation>()?;
-    m.add_class::<batch::BatchSim>()?;
+    m.add_class::<batch::PyBatchSim>()?;
     m.add_function(wrap_pyfunction!(sizing_json, m)?)?;
     m.add_function(wrap_pyfunction!(coupling_json, m)?)?;
     m.add_function(wrap_pyfunction!(has_rerun, m)?)?;
