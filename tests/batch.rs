@@ -1,8 +1,45 @@
 //! `BatchSim`: a copy of seed s is the world at seed s stepped alone (bit for bit when the copies
 //! are independent, within rapier's f32 positions when packed), the seed is what tells copies
-//! apart, the error policy does what it says, and bad input is refused without a panic.
+//! apart, the error policy does what it says, bad input is refused without a panic, and a step
+//! allocates nothing of the batch's own.
 
 mod common;
+
+use std::alloc::{GlobalAlloc, Layout as AllocLayout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+// Counted per thread: the tests of this file run side by side, and each counts its own.
+thread_local! {
+    static COUNT: Cell<usize> = const { Cell::new(0) };
+}
+
+fn count() {
+    let _ = COUNT.try_with(|c| c.set(c.get() + 1));
+}
+
+/// Allocations made by this thread so far.
+fn allocations() -> usize {
+    COUNT.try_with(Cell::get).unwrap_or(0)
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: AllocLayout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: AllocLayout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: AllocLayout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
 
 use dronecoil::batch::{BatchOptions, BatchSim, DERIVED, OnError};
 use dronecoil::io::columns::Layout;
@@ -386,4 +423,127 @@ fn bad_input_is_refused_without_a_panic() {
     let e = p.reset(&[0], None, 0);
     assert!(matches!(e, Err(Error::Batch { message }) if message.contains("one clock")));
     assert!(p.reset(&[1, 0], None, 0).is_ok());
+}
+
+/// The pad-hover world on a pack at half charge: full rotor speed sags it below its cut-off.
+fn weak_pack() -> World {
+    common::load(
+        "pad_hover.toml",
+        &[("vehicle.quad.battery.initial_soc", "0.5")],
+    )
+}
+
+#[test]
+fn a_copy_whose_pack_gives_out_is_flagged_and_the_others_fly_on() {
+    let world = weak_pack();
+    let mut b = batch(
+        &world,
+        BatchOptions {
+            n: 2,
+            substeps: 10,
+            on_error: OnError::Flag,
+            ..BatchOptions::default()
+        },
+    );
+    let r = b.rotors();
+    // Copy 0 holds the hover; copy 1 asks for more than its motors can give (clamped to their
+    // top speed): its ESCs draw their limit at once.
+    let mut actions = vec![b.hover_omega_rad_s(); 2 * r];
+    actions[r..].fill(1.0e6);
+    for _ in 0..50 {
+        b.step(Some(&actions)).expect("flagged, not raised");
+    }
+    assert!(
+        matches!(b.error(1), Some(Error::Battery { .. })),
+        "{:?}",
+        b.error(1)
+    );
+    assert!(!b.failed(0));
+    let (t0, t1) = (b.time_s(0).unwrap_or(0.0), b.time_s(1).unwrap_or(0.0));
+    assert!(t1 < t0 && (t0 - 0.5).abs() < 1e-9, "{t0} {t1}");
+}
+
+#[test]
+fn a_copy_whose_pack_gives_out_raises_naming_it() {
+    let world = weak_pack();
+    let mut b = batch(
+        &world,
+        BatchOptions {
+            n: 2,
+            seeds: Some(vec![3, 4]),
+            substeps: 10,
+            ..BatchOptions::default()
+        },
+    );
+    let r = b.rotors();
+    let mut actions = vec![b.hover_omega_rad_s(); 2 * r];
+    actions[r..].fill(1.0e6);
+    let e = (0..50)
+        .find_map(|_| b.step(Some(&actions)).err())
+        .expect("the pack gives out");
+    assert!(
+        matches!(&e, Error::InBatch { copy: Some((1, 4)), cause } if matches!(**cause, Error::Battery { .. })),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_step_and_an_observation_allocate_nothing_beyond_the_simulations_own() {
+    let world = world();
+    // Allocations of 100 batch steps (each observed), against those of the same simulation
+    // stepped alone on the same commands; both on this thread (one copy; one packed world on
+    // one thread), after a warm-up.
+    for packed in [false, true] {
+        let n = if packed { 2 } else { 1 };
+        let mut b = batch(
+            &world,
+            BatchOptions {
+                n,
+                seeds: Some(vec![3; n]),
+                substeps: 2,
+                threads: 1,
+                packed,
+                ..BatchOptions::default()
+            },
+        );
+        let r = b.rotors();
+        let actions = commands(b.hover_omega_rad_s(), n, r);
+        let mut out = vec![0.0; n * b.columns().len()];
+        let mut batch_steps = |b: &mut BatchSim, k: usize| {
+            let before = allocations();
+            for _ in 0..k {
+                b.step(Some(&actions)).expect("a step");
+                b.observe_into(&mut out).expect("an observation");
+            }
+            allocations() - before
+        };
+        batch_steps(&mut b, 20);
+        let ours = batch_steps(&mut b, 100);
+        let alone_world = if packed {
+            world
+                .packed(&vec![3; n], b.spacing_m().unwrap_or(0.0))
+                .expect("packed")
+        } else {
+            world.with_seed(3)
+        };
+        let mut sim = Simulation::new(&alone_world).expect("a simulation");
+        let mut sim_steps = |k: usize| {
+            let before = allocations();
+            for _ in 0..k {
+                for i in 0..n {
+                    sim.command_rotor_speeds_at(i, &actions[i * r..(i + 1) * r])
+                        .expect("a command");
+                }
+                sim.step().expect("a step");
+                sim.step().expect("a step");
+            }
+            allocations() - before
+        };
+        sim_steps(20);
+        let alone = sim_steps(100);
+        assert_eq!(
+            ours, alone,
+            "packed {packed}: {ours} allocations, alone {alone}"
+        );
+    }
 }
