@@ -12,12 +12,14 @@ fn main() -> Result<(), dronecoil::Error> {
     let spec = WorldSpec::new(5.0).with_vehicle(quad);
     let world = World::from_spec(spec, env!("CARGO_MANIFEST_DIR").as_ref())?;
     let mut sim = Simulation::new(&world)?;
+    // Found once by name; read by its handle each second.
+    let quad = sim.vehicle_id("quad")?;
     println!("   t s      z m   roll mrad  pitch mrad   P_draw W  rotor1 A (meas)");
     while sim.time_s() < 5.0 {
         for _ in 0..1000 {
             sim.step()?;
         }
-        let Some(q) = sim.vehicle("quad").and_then(|v| v.as_multirotor()) else {
+        let Some(q) = sim.vehicle_by_id(quad).and_then(|v| v.as_multirotor()) else {
             unreachable!("the world has a multirotor named quad")
         };
         let s = q.sample();

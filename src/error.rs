@@ -50,7 +50,7 @@ pub enum Error {
         message: String,
     },
     /// A name (link, joint, rotor, key) that the model or world does not have.
-    #[error("{path}: unknown {kind} `{name}`{}", if known.is_empty() { String::new() } else { format!(" (known: {})", known.join(", ")) })]
+    #[error("{path}: unknown {kind} `{name}`{}{}", if known.is_empty() { String::new() } else { format!(" (known: {})", known.join(", ")) }, did_you_mean(name, known))]
     UnknownName {
         /// The file that uses the name.
         path: PathBuf,
@@ -116,6 +116,18 @@ pub enum Error {
     },
 }
 
+/// `; did you mean `x`?` for the known name closest to `name`, when one is close (a typo: at
+/// most a third of its characters, and at most 3, edited away); empty otherwise.
+fn did_you_mean(name: &str, known: &[String]) -> String {
+    let limit = (name.chars().count() / 3).clamp(1, 3);
+    known
+        .iter()
+        .map(|k| (strsim::damerau_levenshtein(name, k), k))
+        .filter(|(d, _)| *d <= limit)
+        .min_by_key(|(d, _)| *d)
+        .map_or_else(String::new, |(_, k)| format!("; did you mean `{k}`?"))
+}
+
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
@@ -140,5 +152,33 @@ impl Error {
             field: field.into(),
             message: message.into(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unknown(name: &str, known: &[&str]) -> String {
+        Error::UnknownName {
+            path: "w.toml".into(),
+            kind: "vehicle",
+            name: name.into(),
+            known: known.iter().map(|k| k.to_string()).collect(),
+        }
+        .to_string()
+    }
+
+    #[test]
+    fn an_unknown_name_suggests_the_closest_known_one() {
+        assert_eq!(
+            unknown("qaud", &["bench", "quad"]),
+            "w.toml: unknown vehicle `qaud` (known: bench, quad); did you mean `quad`?"
+        );
+        assert_eq!(
+            unknown("truck", &["bench", "quad"]),
+            "w.toml: unknown vehicle `truck` (known: bench, quad)"
+        );
+        assert_eq!(unknown("q", &[]), "w.toml: unknown vehicle `q`");
     }
 }

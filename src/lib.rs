@@ -57,4 +57,4 @@ pub mod wpt;
 pub use config::entry::VehicleSpec;
 pub use config::world::{World, WorldSpec};
 pub use error::{Error, Result};
-pub use sim::{Simulation, Vehicle};
+pub use sim::{Simulation, Vehicle, VehicleId, VehicleKey};

@@ -110,14 +110,15 @@ fn a_quadrotor_in_a_steady_wind_settles_at_the_force_balance_tilt() {
     let prop = model.rotors[0].propeller;
     let n = model.rotors.len() as f64;
     let mut sim = Simulation::new(&world).expect("built");
-    let weight = sim.vehicle_weight_n(sim.vehicle("quad").expect("quad"));
+    let quad = common::id(&sim, "quad");
+    let weight = sim.vehicle_weight_n(sim.vehicle_by_id(quad).expect("quad"));
     let rho = world.spec.air_density_kg_m3;
     let mut pitch_sum = 0.0;
     let mut count = 0.0;
     while sim.time_s() < 30.0 {
         sim.step().expect("steps");
         if sim.time_s() > 20.0 {
-            pitch_sum += common::multirotor(&sim, "quad").rpy_rad[1];
+            pitch_sum += common::multirotor_by_id(&sim, quad).rpy_rad[1];
             count += 1.0;
         }
     }
@@ -187,11 +188,12 @@ fn a_quadrotor_below_another_flies_in_its_wake_and_works_harder() {
     let alone = hover_world("", &quad("low", 10.0 - dz, 0.0), 8.0);
     let run = |w: &World| {
         let mut sim = Simulation::new(w).expect("built");
+        let low = common::id(&sim, "low");
         let (mut wake, mut omega, mut k) = (0.0, 0.0, 0.0);
         while sim.time_s() < 8.0 {
             sim.step().expect("steps");
             if sim.time_s() > 5.0 {
-                let s = common::multirotor(&sim, "low");
+                let s = common::multirotor_by_id(&sim, low);
                 wake += s.downwash_m_s;
                 omega += s.rotors.iter().map(|r| r.omega_rad_s).sum::<f64>() / 4.0;
                 k += 1.0;

@@ -157,9 +157,10 @@ fn a_pack_charges_at_constant_current_then_constant_voltage_then_terminates() {
     let mut last_i_ch = 0.0;
     let dt = sim.dt_s();
     let mut done_at = None;
+    let bench = sim.vehicle_id("bench").unwrap();
     while sim.time_s() < 2400.0 {
         sim.step().unwrap();
-        let v = sim.vehicle("bench").unwrap();
+        let v = sim.vehicle_by_id(bench).unwrap();
         let chain = v.link().and_then(|l| l.chain).unwrap();
         let pack = v.as_bench().unwrap().battery().unwrap();
         v_max = v_max.max(pack.terminal_v());
@@ -211,8 +212,9 @@ fn every_element_of_the_chain_balances_its_energy() {
     let mut sim = dronecoil::Simulation::new(&world).unwrap();
     let dt = sim.dt_s();
     let mut e = [0.0_f64; 12];
+    let bench = sim.vehicle_id("bench").unwrap();
     let pack0 = sim
-        .vehicle("bench")
+        .vehicle_by_id(bench)
         .unwrap()
         .as_bench()
         .unwrap()
@@ -222,7 +224,7 @@ fn every_element_of_the_chain_balances_its_energy() {
     while sim.time_s() < 60.0 {
         sim.step().unwrap();
         let c = sim
-            .vehicle("bench")
+            .vehicle_by_id(bench)
             .unwrap()
             .link()
             .and_then(|l| l.chain)

@@ -5,7 +5,7 @@ use dronecoil::World;
 use dronecoil::io::metrics::bench::BenchMetrics;
 use dronecoil::io::metrics::multirotor::MultirotorMetrics;
 use dronecoil::io::run::RunOutcome;
-use dronecoil::sim::{BenchSample, MultirotorSample, Simulation};
+use dronecoil::sim::{BenchSample, MultirotorSample, Simulation, VehicleId};
 use std::path::{Path, PathBuf};
 
 /// The repository's root folder (the one holding `worlds/` and `models/`): the library's
@@ -39,6 +39,27 @@ pub fn bench(sim: &Simulation) -> &BenchSample {
 /// The sample of the multirotor named `name`.
 pub fn multirotor<'a>(sim: &'a Simulation, name: &str) -> &'a MultirotorSample {
     sim.vehicle(name)
+        .and_then(|v| v.as_multirotor())
+        .expect("a multirotor")
+        .sample()
+}
+
+/// The handle of the vehicle named `name` (looked up once, before a step loop).
+pub fn id(sim: &Simulation, name: &str) -> VehicleId {
+    sim.vehicle_id(name).expect("a vehicle of that name")
+}
+
+/// The sample of the bench `id`.
+pub fn bench_by_id(sim: &Simulation, id: VehicleId) -> &BenchSample {
+    sim.vehicle_by_id(id)
+        .and_then(|v| v.as_bench())
+        .expect("a bench")
+        .sample()
+}
+
+/// The sample of the multirotor `id`.
+pub fn multirotor_by_id(sim: &Simulation, id: VehicleId) -> &MultirotorSample {
+    sim.vehicle_by_id(id)
         .and_then(|v| v.as_multirotor())
         .expect("a multirotor")
         .sample()

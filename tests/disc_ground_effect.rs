@@ -41,10 +41,11 @@ waypoints = [
     let world = World::from_source(&common::root().join("worlds").join("edge.toml"), &src)
         .expect("a valid world");
     let mut sim = Simulation::new(&world).expect("built");
+    let quad = common::id(&sim, "quad");
     let (mut x, mut f, mut range) = (Vec::new(), Vec::new(), Vec::new());
     while sim.time_s() < 14.0 {
         sim.step().expect("steps");
-        let s = common::multirotor(&sim, "quad");
+        let s = common::multirotor_by_id(&sim, quad);
         let r = &s.rotors[0];
         x.push(r.hub_world_m[0]);
         f.push(r.ge_factor);

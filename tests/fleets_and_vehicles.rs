@@ -43,13 +43,18 @@ fn a_vehicle_flies_the_same_whatever_else_is_in_the_world() {
         }
     }
     let mut worst: f64 = 0.0;
+    // Looked up once in each world (the third vehicle may come first in its order).
+    let ids: Vec<_> = ["quad1", "quad2"]
+        .iter()
+        .map(|name| (common::id(&two, name), common::id(&three, name)))
+        .collect();
     while two.time_s() < 20.0 {
         two.step().unwrap();
         three.step().unwrap();
-        for name in ["quad1", "quad2"] {
+        for &(in_two, in_three) in &ids {
             let (a, b) = (
-                common::multirotor(&two, name),
-                common::multirotor(&three, name),
+                common::multirotor_by_id(&two, in_two),
+                common::multirotor_by_id(&three, in_three),
             );
             for k in 0..3 {
                 worst = worst.max((a.position_m[k] - b.position_m[k]).abs());
@@ -125,11 +130,12 @@ fn the_hexarotor_hovers_on_paper_001s_predicted_power() {
     let world = common::load("hex_hover.toml", &[("duration_s", "12.0")]);
     assert_eq!(world.vehicles[0].model.rotors.len(), 6);
     let mut sim = Simulation::new(&world).unwrap();
+    let hex = common::id(&sim, "hex");
     let (mut sum, mut n) = (0.0, 0);
     while sim.time_s() < 12.0 {
         sim.step().unwrap();
         if sim.time_s() > 6.0 {
-            let s = common::multirotor(&sim, "hex");
+            let s = common::multirotor_by_id(&sim, hex);
             assert!(s.rotors.iter().all(|r| r.ge_factor < 1.0001));
             sum += s.power_draw_w;
             n += 1;
@@ -277,4 +283,40 @@ fn two_threads_and_three_fly_the_fleet_exactly_as_one() {
             assert_eq!(a, common::multirotor(s, &name), "{name}");
         }
     }
+}
+
+#[test]
+fn a_vehicle_is_commanded_by_its_handle_exactly_as_by_its_name() {
+    let world = hover_fleet(2, 1.0);
+    let (mut by_name, mut by_id) = (
+        Simulation::new(&world).unwrap(),
+        Simulation::new(&world).unwrap(),
+    );
+    let quad2 = by_id.vehicle_id("quad2").unwrap();
+    assert_eq!(quad2.index(), 1);
+    assert_eq!(by_id.vehicle_ids().collect::<Vec<_>>()[1], quad2);
+    assert_eq!(by_id.vehicle_by_id(quad2).unwrap().name(), "quad2");
+    let omega = [420.0, 400.0, 420.0, 400.0];
+    for _ in 0..200 {
+        by_name.command_rotor_speeds("quad2", &omega).unwrap();
+        by_id.command_rotor_speeds(quad2, &omega).unwrap();
+        by_name.step().unwrap();
+        by_id.step().unwrap();
+    }
+    assert_eq!(
+        common::multirotor(&by_name, "quad2"),
+        common::multirotor_by_id(&by_id, quad2)
+    );
+    // A typo is refused with the known names and the closest one.
+    let e = by_id.vehicle_id("qaud2").unwrap_err().to_string();
+    assert!(
+        e.contains("known: quad1, quad2") && e.contains("did you mean `quad2`?"),
+        "{e}"
+    );
+    // A handle of a larger world names no vehicle of a smaller one.
+    let one = Simulation::new(&hover_fleet(1, 1.0)).unwrap();
+    assert!(one.vehicle_by_id(quad2).is_none());
+    let mut one = one;
+    let e = one.command_rotor_speeds(quad2, &omega).unwrap_err();
+    assert!(e.to_string().contains("no vehicle at index 1 of 1"), "{e}");
 }

@@ -28,14 +28,16 @@ fn steady_current_ratio_matches_eq14_at_three_heights() {
             r.motor.coulomb_nm = 0.0;
         }
         let mut sim = Simulation::new(&world).unwrap();
+        let bench = common::id(&sim, "bench");
         let (mut sums, mut count) = ([0.0f64; 2], 0usize);
         let mut heights = [0.0f64; 2];
         while sim.time_s() < 8.0 {
             sim.step().unwrap();
             if sim.time_s() > 6.0 {
                 for i in 0..2 {
-                    sums[i] += common::bench(&sim).rotors[i].current_a;
-                    heights[i] += common::bench(&sim).rotors[i].height_m;
+                    let s = common::bench_by_id(&sim, bench);
+                    sums[i] += s.rotors[i].current_a;
+                    heights[i] += s.rotors[i].height_m;
                 }
                 count += 1;
             }

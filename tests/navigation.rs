@@ -79,10 +79,11 @@ fn height_error_in_ge(currents: bool) -> f64 {
         20.0,
     );
     let mut sim = Simulation::new(&w).expect("built");
+    let quad = common::id(&sim, "quad");
     let (mut sq, mut n) = (0.0, 0.0);
     while sim.time_s() < 20.0 {
         sim.step().expect("steps");
-        let s = common::multirotor(&sim, "quad");
+        let s = common::multirotor_by_id(&sim, quad);
         if sim.time_s() > 5.0 && s.in_ge {
             let nav = s.nav.expect("navigation");
             sq += (nav.ekf_position_m[2] - s.position_m[2]).powi(2);
@@ -149,11 +150,12 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
         12.0,
     );
     let mut sim = Simulation::new(&w).expect("built");
-    let layout = Layout::of(sim.vehicle("quad").expect("quad"));
+    let quad = common::id(&sim, "quad");
+    let layout = Layout::of(sim.vehicle_by_id(quad).expect("quad"));
     let mut fused_before = 0;
     while sim.time_s() < 12.0 {
         sim.step().expect("steps");
-        let v = sim.vehicle("quad").expect("quad");
+        let v = sim.vehicle_by_id(quad).expect("quad");
         for (name, value) in layout.values(v) {
             assert!(
                 value.is_finite(),
@@ -161,7 +163,7 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
                 sim.time_s()
             );
         }
-        let s = common::multirotor(&sim, "quad");
+        let s = common::multirotor_by_id(&sim, quad);
         let nav = s.nav.expect("navigation");
         if (sim.time_s() - 8.0).abs() < 1e-9 {
             fused_before = v
@@ -219,10 +221,11 @@ fn during_a_gnss_outage_the_filter_knows_it_drifts_and_takes_the_fixes_back() {
         25.0,
     );
     let mut sim = Simulation::new(&w).expect("built");
+    let quad = common::id(&sim, "quad");
     let (mut std_before, mut std_during, mut err_after) = (0.0, 0.0f64, 0.0f64);
     while sim.time_s() < 25.0 {
         sim.step().expect("steps");
-        let s = common::multirotor(&sim, "quad");
+        let s = common::multirotor_by_id(&sim, quad);
         let nav = s.nav.expect("navigation");
         let t = sim.time_s();
         let horizontal = nav.ekf_position_std_m[0].hypot(nav.ekf_position_std_m[1]);
@@ -278,9 +281,10 @@ fn a_biased_current_sensor_is_no_longer_fused() {
         16.0,
     );
     let mut sim = Simulation::new(&w).expect("built");
+    let quad = common::id(&sim, "quad");
     let counts = |sim: &Simulation| {
         let e = sim
-            .vehicle("quad")
+            .vehicle_by_id(quad)
             .and_then(|v| v.as_multirotor())
             .and_then(|q| q.ekf())
             .expect("a filter");
@@ -293,7 +297,7 @@ fn a_biased_current_sensor_is_no_longer_fused() {
         if (sim.time_s() - 8.0).abs() < 1e-9 {
             at_fault = counts(&sim);
         }
-        let s = common::multirotor(&sim, "quad");
+        let s = common::multirotor_by_id(&sim, quad);
         let nav = s.nav.expect("navigation");
         if sim.time_s() > 8.5 {
             flagged |= nav.ekf_untrusted & 8 != 0 || s.rotors[0].est_saturated;

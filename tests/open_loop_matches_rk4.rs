@@ -54,7 +54,8 @@ fn bench_follows_eq17_under_constant_thrust() {
     // Initial accelerations: z'' ≈ 0.06 m/s², θ'' ≈ 0.08 rad/s² (both < 0.5).
     let (f1, f2) = (34.70, 34.40);
     let mut sim = dronecoil::sim::Simulation::new(&world).unwrap();
-    sim.prescribe_thrusts("bench", Some(&[f1, f2])).unwrap();
+    let bench = sim.vehicle_id("bench").unwrap();
+    sim.prescribe_thrusts(bench, Some(&[f1, f2])).unwrap();
     let dt = world.spec.dt_s;
     let n = (2.0 / dt).round() as usize;
     let reference = rk4([0.5, 0.0, 0.0, 0.0], f1, f2, dt / 10.0, n * 10);
@@ -62,7 +63,7 @@ fn bench_follows_eq17_under_constant_thrust() {
     let mut worst_th: f64 = 0.0;
     for k in 1..=n {
         sim.step().unwrap();
-        let s = common::bench(&sim);
+        let s = common::bench_by_id(&sim, bench);
         let r = reference[k * 10];
         worst_z = worst_z.max((s.z_m - r[0]).abs());
         worst_th = worst_th.max((s.pitch_rad - r[2]).abs());

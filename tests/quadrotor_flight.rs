@@ -39,11 +39,12 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
     .unwrap();
     let w = dronecoil::World::load(&world).unwrap();
     let mut sim = dronecoil::Simulation::new(&w).unwrap();
+    let quad = common::id(&sim, "quad");
     let (mut sum, mut n) = (0.0, 0);
     while sim.time_s() < 12.0 {
         sim.step().unwrap();
         if sim.time_s() > 6.0 {
-            let s = common::multirotor(&sim, "quad");
+            let s = common::multirotor_by_id(&sim, quad);
             assert!(
                 s.rotors.iter().all(|r| r.ge_factor < 1.0001),
                 "out of ground effect"

@@ -60,6 +60,70 @@ pub struct Simulation {
     wake_every: u64,
 }
 
+/// A vehicle of a [`Simulation`]: obtained once by name ([`Simulation::vehicle_id`]) and used
+/// at every step to command or read the vehicle without a search by name. A simulation keeps
+/// its vehicles for its whole life, so a handle stays valid; it also names the same vehicle in
+/// any simulation of the same world.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct VehicleId(u32);
+
+impl VehicleId {
+    fn from_index(index: usize) -> Self {
+        // A world's vehicles are far fewer than 2³²; an index past it saturates and is refused
+        // as out of range.
+        Self(u32::try_from(index).unwrap_or(u32::MAX))
+    }
+
+    /// Its position in [`Simulation::vehicles`] (and in the world's expanded vehicles).
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl std::fmt::Display for VehicleId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{}", self.0)
+    }
+}
+
+/// What names a vehicle of a simulation in its commands: a [`VehicleId`] (no search), or its
+/// name as a `str` or `String` (looked up at each call, the convenience form), or a reference
+/// to one of these.
+pub trait VehicleKey: key::Sealed {}
+
+mod key {
+    use super::{Result, Simulation, VehicleId};
+    /// The lookup behind [`super::VehicleKey`] (sealed: only the library implements it).
+    pub trait Sealed {
+        /// The handle of the vehicle this key names in `sim`.
+        fn vehicle_id(&self, sim: &Simulation) -> Result<VehicleId>;
+    }
+    impl Sealed for VehicleId {
+        fn vehicle_id(&self, _: &Simulation) -> Result<VehicleId> {
+            Ok(*self)
+        }
+    }
+    impl Sealed for str {
+        fn vehicle_id(&self, sim: &Simulation) -> Result<VehicleId> {
+            sim.vehicle_id(self)
+        }
+    }
+    impl Sealed for String {
+        fn vehicle_id(&self, sim: &Simulation) -> Result<VehicleId> {
+            sim.vehicle_id(self)
+        }
+    }
+    impl<T: Sealed + ?Sized> Sealed for &T {
+        fn vehicle_id(&self, sim: &Simulation) -> Result<VehicleId> {
+            (**self).vehicle_id(sim)
+        }
+    }
+}
+impl VehicleKey for VehicleId {}
+impl VehicleKey for str {}
+impl VehicleKey for String {}
+impl<T: VehicleKey + ?Sized> VehicleKey for &T {}
+
 /// How the per-vehicle stages share the cores.
 enum Parallel {
     /// On the caller's thread.
@@ -248,21 +312,49 @@ impl Simulation {
         &self.vehicles
     }
 
-    /// The vehicle named `name`.
+    /// The vehicle named `name` (a search by name: in a step loop, look its [`VehicleId`] up
+    /// once with [`Self::vehicle_id`] and use [`Self::vehicle_by_id`]).
     pub fn vehicle(&self, name: &str) -> Option<&Vehicle> {
         self.vehicles.iter().find(|v| v.name() == name)
     }
 
-    fn index_of(&self, name: &str) -> Result<usize> {
+    /// The handle of the vehicle named `name`, to command and read it at every step without a
+    /// search by name. An unknown name is an [`Error::UnknownName`] that lists the known ones
+    /// (and the closest, when one is close).
+    pub fn vehicle_id(&self, name: &str) -> Result<VehicleId> {
         self.vehicles
             .iter()
             .position(|v| v.name() == name)
+            .map(VehicleId::from_index)
             .ok_or_else(|| Error::UnknownName {
                 path: self.world_path.clone(),
                 kind: "vehicle",
                 name: name.to_string(),
                 known: self.vehicles.iter().map(|v| v.name().to_string()).collect(),
             })
+    }
+
+    /// The handles of every vehicle, in the world's order (that of [`Self::vehicles`]).
+    pub fn vehicle_ids(&self) -> impl ExactSizeIterator<Item = VehicleId> + use<> {
+        (0..self.vehicles.len()).map(VehicleId::from_index)
+    }
+
+    /// The vehicle of `id` (`None` for a handle of another simulation with fewer vehicles).
+    pub fn vehicle_by_id(&self, id: VehicleId) -> Option<&Vehicle> {
+        self.vehicles.get(id.index())
+    }
+
+    /// The index in [`Self::vehicles`] of the vehicle `key` names.
+    fn index_of(&self, key: impl VehicleKey) -> Result<usize> {
+        let i = key.vehicle_id(self)?.index();
+        if i < self.vehicles.len() {
+            Ok(i)
+        } else {
+            Err(self.command_error(
+                &format!("#{i}"),
+                format!("no vehicle at index {i} of {}", self.vehicles.len()),
+            ))
+        }
     }
 
     fn command_error(&self, name: &str, message: String) -> Error {
@@ -272,9 +364,15 @@ impl Simulation {
         }
     }
 
-    /// A multirotor hovers at `sp` from now on, instead of its trajectory.
-    pub fn set_multirotor_setpoint(&mut self, name: &str, sp: MultirotorSetpoint) -> Result<()> {
-        let i = self.index_of(name)?;
+    /// A multirotor hovers at `sp` from now on, instead of its trajectory. `vehicle` is a
+    /// [`VehicleId`] or a name.
+    pub fn set_multirotor_setpoint(
+        &mut self,
+        vehicle: impl VehicleKey,
+        sp: MultirotorSetpoint,
+    ) -> Result<()> {
+        let i = self.index_of(vehicle)?;
+        let name = self.vehicles[i].name();
         if sp.position_m.iter().any(|x| !x.is_finite()) || !sp.yaw_rad.is_finite() {
             return Err(self.command_error(name, "a setpoint must be finite".into()));
         }
@@ -283,15 +381,22 @@ impl Simulation {
                 m.set_setpoint(sp);
                 Ok(())
             }
-            Vehicle::Bench(_) => {
-                Err(self.command_error(name, "is a bench, not a multirotor".into()))
-            }
+            Vehicle::Bench(b) => Err(Error::Command {
+                vehicle: b.name().to_string(),
+                message: "is a bench, not a multirotor".into(),
+            }),
         }
     }
 
-    /// A bench holds `sp` from now on, instead of its reference schedule.
-    pub fn set_bench_setpoint(&mut self, name: &str, sp: BenchSetpoint) -> Result<()> {
-        let i = self.index_of(name)?;
+    /// A bench holds `sp` from now on, instead of its reference schedule. `vehicle` is a
+    /// [`VehicleId`] or a name.
+    pub fn set_bench_setpoint(
+        &mut self,
+        vehicle: impl VehicleKey,
+        sp: BenchSetpoint,
+    ) -> Result<()> {
+        let i = self.index_of(vehicle)?;
+        let name = self.vehicles[i].name();
         if !(sp.z_m.is_finite() && sp.pitch_rad.is_finite()) {
             return Err(self.command_error(name, "a setpoint must be finite".into()));
         }
@@ -300,30 +405,23 @@ impl Simulation {
                 b.set_setpoint(sp);
                 Ok(())
             }
-            Vehicle::Multirotor(_) => {
-                Err(self.command_error(name, "is a multirotor, not a bench".into()))
-            }
+            Vehicle::Multirotor(m) => Err(Error::Command {
+                vehicle: m.name().to_string(),
+                message: "is a multirotor, not a bench".into(),
+            }),
         }
     }
 
     /// External control: the caller sets every rotor's speed reference (rad/s, rotor order)
     /// and the built-in controller is off until [`Self::release_rotors`]. The ESCs and motors
-    /// still run, and so does the estimator.
-    pub fn command_rotor_speeds(&mut self, name: &str, omega_ref_rad_s: &[f64]) -> Result<()> {
-        let i = self.index_of(name)?;
-        self.command_rotor_speeds_at(i, omega_ref_rad_s)
-    }
-
-    /// [`Self::command_rotor_speeds`] for the vehicle at `index` in [`Self::vehicles`] (a batch
-    /// of thousands of vehicles commands them without a name lookup each).
-    pub fn command_rotor_speeds_at(&mut self, index: usize, omega_ref_rad_s: &[f64]) -> Result<()> {
-        if index >= self.vehicles.len() {
-            return Err(self.command_error(
-                &format!("#{index}"),
-                format!("no vehicle at index {index} of {}", self.vehicles.len()),
-            ));
-        }
-        let i = index;
+    /// still run, and so does the estimator. `vehicle` is a [`VehicleId`] or a name. A speed
+    /// beyond the motor's limit is clamped to it; a non-finite one is set to 0 and refused.
+    pub fn command_rotor_speeds(
+        &mut self,
+        vehicle: impl VehicleKey,
+        omega_ref_rad_s: &[f64],
+    ) -> Result<()> {
+        let i = self.index_of(vehicle)?;
         let (rotors, samples) = self.vehicles[i].rotor_samples_mut();
         if omega_ref_rad_s.len() != samples.len() {
             let n = samples.len();
@@ -351,15 +449,26 @@ impl Simulation {
         }
     }
 
+    /// [`Self::command_rotor_speeds`] for the vehicle at `index` in [`Self::vehicles`] (the
+    /// index form, for a batch that holds its vehicles by position; a [`VehicleId`] is the
+    /// typed one).
+    pub fn command_rotor_speeds_at(&mut self, index: usize, omega_ref_rad_s: &[f64]) -> Result<()> {
+        self.command_rotor_speeds(VehicleId::from_index(index), omega_ref_rad_s)
+    }
+
     /// External control by thrust: each rotor's speed reference is the one that gives the
-    /// thrust (N, rotor order) in free air.
-    pub fn command_rotor_thrusts(&mut self, name: &str, thrust_n: &[f64]) -> Result<()> {
-        let i = self.index_of(name)?;
+    /// thrust (N, rotor order) in free air. `vehicle` is a [`VehicleId`] or a name.
+    pub fn command_rotor_thrusts(
+        &mut self,
+        vehicle: impl VehicleKey,
+        thrust_n: &[f64],
+    ) -> Result<()> {
+        let i = self.index_of(vehicle)?;
         let (rotors, samples) = self.vehicles[i].rotor_samples_mut();
         if thrust_n.len() != samples.len() || thrust_n.iter().any(|f| !f.is_finite()) {
             let n = samples.len();
             return Err(self.command_error(
-                name,
+                self.vehicles[i].name(),
                 format!("needs {n} finite thrusts, got {:?}", thrust_n),
             ));
         }
@@ -368,17 +477,23 @@ impl Simulation {
         Ok(())
     }
 
-    /// Hands the rotors back to the built-in controller.
-    pub fn release_rotors(&mut self, name: &str) -> Result<()> {
-        let i = self.index_of(name)?;
+    /// Hands the rotors back to the built-in controller. `vehicle` is a [`VehicleId`] or a
+    /// name.
+    pub fn release_rotors(&mut self, vehicle: impl VehicleKey) -> Result<()> {
+        let i = self.index_of(vehicle)?;
         *self.vehicles[i].mode_mut() = Mode::BuiltIn;
         Ok(())
     }
 
     /// Prescribes constant rotor thrusts (N, rotor order), bypassing controllers, motors and
     /// reaction torques; `None` returns to the built-in controller. For open-loop checks.
-    pub fn prescribe_thrusts(&mut self, name: &str, thrusts_n: Option<&[f64]>) -> Result<()> {
-        let i = self.index_of(name)?;
+    /// `vehicle` is a [`VehicleId`] or a name.
+    pub fn prescribe_thrusts(
+        &mut self,
+        vehicle: impl VehicleKey,
+        thrusts_n: Option<&[f64]>,
+    ) -> Result<()> {
+        let i = self.index_of(vehicle)?;
         *self.vehicles[i].mode_mut() = match thrusts_n {
             Some(f) => Mode::Prescribed(f.to_vec()),
             None => Mode::BuiltIn,
@@ -474,9 +589,10 @@ impl Simulation {
         )
     }
 
-    /// Pose of a vehicle's reference body (a bench's beam, a multirotor's body).
-    pub fn vehicle_pose(&self, name: &str) -> Result<([f64; 3], [f64; 4])> {
-        let i = self.index_of(name)?;
+    /// Pose of a vehicle's reference body (a bench's beam, a multirotor's body): translation
+    /// (m) and quaternion `[x, y, z, w]`. `vehicle` is a [`VehicleId`] or a name.
+    pub fn vehicle_pose(&self, vehicle: impl VehicleKey) -> Result<([f64; 3], [f64; 4])> {
+        let i = self.index_of(vehicle)?;
         Ok(self.body_pose(self.vehicles[i].reference_body()))
     }
 
