@@ -8,46 +8,42 @@
 //! `cargo run --release --example own_controller`
 
 use dronecoil::config::world::StaticBoxSpec;
-use dronecoil::wpt::charger::ChargerSpec;
-use dronecoil::wpt::link::{CoilWorldSpec, ReceiverSpec};
-use dronecoil::{Simulation, VehicleSpec, World, WorldSpec};
+use dronecoil::power::onboard::BatteryWorldSpec;
+use dronecoil::wpt::charger::{ChargerSpec, InverterSpec};
+use dronecoil::wpt::link::{CoilWorldSpec, ReceiverSpec, TransmitterSpec};
+use dronecoil::{Simulation, VehicleId, VehicleSpec, World, WorldSpec};
 
 fn main() -> Result<(), dronecoil::Error> {
     let root: &std::path::Path = env!("CARGO_MANIFEST_DIR").as_ref();
-    // One pad on a 3 cm slab, the paper's coil pair; a quadrotor 0.6 m above it.
-    let coil: CoilWorldSpec = toml::from_str(
-        "k_on = 0.05\n[inverter]\nbus_voltage_v = 48.0\n[[transmitter]]\nname = \"pad\"\n\
-         file = \"models/coils/paper_tx.toml\"\ncenter_m = [0.0, 0.0, 0.015]\n\
-         housing_thickness_m = 0.03\n",
-    )
-    .map_err(|e| dronecoil::Error::invalid("own_controller.rs", "coil", e.to_string()))?;
-    let mut quad = VehicleSpec::new("quad", "models/quadrotor.urdf");
-    quad.start.position_m = Some([0.0, 0.0, 0.6]);
-    quad.receiver = Some(ReceiverSpec {
-        file: "models/coils/paper_rx.toml".into(),
-        link: "receiver".into(),
-        offset_m: [0.0; 3],
-        rpy_rad: [0.0; 3],
-        load_ohm: None,
-        charger: Some(ChargerSpec::default()),
-    });
-    quad.battery = Some(
-        toml::from_str(
-            "model = \"circuit\"\ncells_series = 4\ncapacity_ah = 5.2\ninitial_soc = 0.5",
+    // One pad on a 3 cm slab, the paper's coil pair; its inverter on a 48 V bus regulates the
+    // current, energised from k = 0.05.
+    let coil = CoilWorldSpec::regulated(InverterSpec::new().with_bus_voltage_v(48.0))
+        .with_k_on(0.05)
+        .with_transmitter(
+            TransmitterSpec::new("pad", "models/coils/paper_tx.toml", [0.0, 0.0, 0.015])
+                .with_housing_thickness_m(0.03),
+        );
+    // A quadrotor 0.6 m above it, its receiver on the `receiver` link charging a half-full
+    // 4S 5.2 Ah equivalent-circuit pack.
+    let quad = VehicleSpec::new("quad", "models/quadrotor.urdf")
+        .with_start_position_m([0.0, 0.0, 0.6])
+        .with_receiver(
+            ReceiverSpec::new("models/coils/paper_rx.toml", "receiver")
+                .with_charger(ChargerSpec::new()),
         )
-        .map_err(|e| dronecoil::Error::invalid("own_controller.rs", "battery", e.to_string()))?,
-    );
-    let mut spec = WorldSpec::new(12.0)
+        .with_battery(BatteryWorldSpec::circuit(4, 5.2).with_initial_soc(0.5));
+    let spec = WorldSpec::new(12.0)
         .with_vehicle(quad)
-        .with_static_box(StaticBoxSpec {
-            name: "slab".into(),
-            center_m: [0.0, 0.0, 0.015],
-            size_m: [0.7, 0.7, 0.03],
-            yaw_rad: 0.0,
-        });
-    spec.coil = Some(coil);
+        .with_static_box(StaticBoxSpec::new(
+            "slab",
+            [0.0, 0.0, 0.015],
+            [0.7, 0.7, 0.03],
+        ))
+        .with_coil(coil);
     let world = World::from_spec(spec, root)?;
     let mut sim = Simulation::new(&world)?;
+    // Found once by name; commanded and read by its handle every step.
+    let id = sim.vehicle_id("quad")?;
 
     // The user's controller: nominal mass and inertia, hub positions and propeller constant of
     // models/quadrotor.urdf and its sidecar.
@@ -57,7 +53,7 @@ fn main() -> Result<(), dronecoil::Error> {
     let mut integral = 0.0;
     println!("   t s      z m    gap m       k  P_pack W  charger");
     while sim.time_s() < 12.0 {
-        let Some(q) = sim.vehicle("quad").and_then(|v| v.as_multirotor()) else {
+        let Some(q) = sim.vehicle_by_id(id).and_then(|v| v.as_multirotor()) else {
             unreachable!("the world has a multirotor named quad")
         };
         let s = q.sample().clone();
@@ -84,10 +80,10 @@ fn main() -> Result<(), dronecoil::Error> {
         for (w, f) in omega.iter_mut().zip(f) {
             *w = (f.max(0.0) / c_f).sqrt();
         }
-        sim.command_rotor_speeds("quad", &omega)?;
+        sim.command_rotor_speeds(id, &omega)?;
         sim.step()?;
         if sim.steps() % 1000 == 0 {
-            let (gap_m, k, p_w, mode) = q_link(&sim);
+            let (gap_m, k, p_w, mode) = q_link(&sim, id);
             println!(
                 "{:6.2} {:8.4} {:8.4} {:7.4} {:9.1}  {mode}",
                 s.t_s, s.position_m[2], gap_m, k, p_w
@@ -95,7 +91,7 @@ fn main() -> Result<(), dronecoil::Error> {
         }
     }
     let s = sim
-        .vehicle("quad")
+        .vehicle_by_id(id)
         .and_then(|v| v.link().copied())
         .unwrap_or_default();
     assert!(
@@ -107,8 +103,8 @@ fn main() -> Result<(), dronecoil::Error> {
 }
 
 /// The link's gap, k, power into the pack and the charger's mode.
-fn q_link(sim: &Simulation) -> (f64, f64, f64, String) {
-    sim.vehicle("quad")
+fn q_link(sim: &Simulation, id: VehicleId) -> (f64, f64, f64, String) {
+    sim.vehicle_by_id(id)
         .and_then(|v| v.link())
         .map_or((f64::NAN, 0.0, 0.0, String::new()), |l| {
             let mode = l

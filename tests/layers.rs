@@ -199,7 +199,7 @@ fn imports(file: &Path, text: &str) -> Vec<Vec<String>> {
                     let segs: Vec<String> = member
                         .trim()
                         .split("::")
-                        .map(|s| s.trim().split_whitespace().next().unwrap_or("").to_string())
+                        .map(|s| s.split_whitespace().next().unwrap_or("").to_string())
                         .filter(|s| !s.is_empty() && s != "self" && s != "*")
                         .collect();
                     let mut p = base.clone();

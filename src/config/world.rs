@@ -102,6 +102,12 @@ impl WorldSpec {
         self.static_boxes.push(b);
         self
     }
+
+    /// The world's transmitter pads and link settings (`[coil]`).
+    pub fn with_coil(mut self, coil: CoilWorldSpec) -> Self {
+        self.coil = Some(coil);
+        self
+    }
 }
 
 impl VehicleSpec {
@@ -126,6 +132,25 @@ impl VehicleSpec {
             battery: None,
             receiver: None,
         }
+    }
+
+    /// A multirotor's start position: its body origin in the world, m (default: its
+    /// trajectory's first waypoint; one without a trajectory needs it).
+    pub fn with_start_position_m(mut self, position_m: [f64; 3]) -> Self {
+        self.start.position_m = Some(position_m);
+        self
+    }
+
+    /// The battery it flies on.
+    pub fn with_battery(mut self, battery: crate::power::onboard::BatteryWorldSpec) -> Self {
+        self.battery = Some(battery);
+        self
+    }
+
+    /// Its receiver coil (the world's [`CoilWorldSpec`] holds the transmitters).
+    pub fn with_receiver(mut self, receiver: crate::wpt::link::ReceiverSpec) -> Self {
+        self.receiver = Some(receiver);
+        self
     }
 }
 
@@ -160,7 +185,7 @@ impl Default for Ground {
 }
 
 /// A static box: a roof, a step, a raised pad.
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StaticBoxSpec {
     /// Name (for contact events and the recording).
@@ -172,6 +197,25 @@ pub struct StaticBoxSpec {
     /// Rotation about world z, rad.
     #[serde(default)]
     pub yaw_rad: f64,
+}
+
+impl StaticBoxSpec {
+    /// The box `name` centred at `center_m` (m) in the world, `size_m` (m, full sides) in x, y
+    /// and z, aligned with the world's axes.
+    pub fn new(name: impl Into<String>, center_m: [f64; 3], size_m: [f64; 3]) -> Self {
+        Self {
+            name: name.into(),
+            center_m,
+            size_m,
+            yaw_rad: 0.0,
+        }
+    }
+
+    /// Rotation about world z, rad (default 0).
+    pub fn with_yaw_rad(mut self, yaw_rad: f64) -> Self {
+        self.yaw_rad = yaw_rad;
+        self
+    }
 }
 
 /// Steady-state windows and flight-metric settings.
@@ -641,4 +685,20 @@ fn refuse_legacy_form(path: &Path, source: &str) -> Result<()> {
             if receiver { ", `[coil.receiver]`" } else { "" },
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_built_static_box_equals_its_minimal_toml() {
+        let minimal = "name = \"slab\"\ncenter_m = [0.0, 0.0, 0.015]\nsize_m = [0.7, 0.7, 0.03]\n";
+        let built = StaticBoxSpec::new("slab", [0.0, 0.0, 0.015], [0.7, 0.7, 0.03]);
+        assert_eq!(built, toml::from_str::<StaticBoxSpec>(minimal).unwrap());
+        assert_eq!(
+            built.with_yaw_rad(0.3),
+            toml::from_str::<StaticBoxSpec>(&format!("{minimal}yaw_rad = 0.3\n")).unwrap()
+        );
+    }
 }

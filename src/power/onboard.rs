@@ -200,8 +200,10 @@ impl Onboard {
     }
 }
 
-/// `[vehicle.battery]`: the pack the simulation integrates (paper 001's law).
-#[derive(Debug, Clone, Copy, Deserialize)]
+/// `[vehicle.battery]`: the pack the simulation integrates, in paper 001's law or as an
+/// equivalent circuit. Built in code with [`Self::law`] or [`Self::circuit`] and the `with_*`
+/// setters (the defaults are those of the file form).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BatteryWorldSpec {
     /// The pack's model: `"law"` (paper 001's eq. 20 in differential form, at a nominal
@@ -238,6 +240,83 @@ pub struct BatteryWorldSpec {
     #[serde(default = "d_temp")]
     pub temperature_c: f64,
 }
+impl BatteryWorldSpec {
+    /// A pack of `cells_series` cells in series and `capacity_ah` (Ah) in paper 001's law,
+    /// every other field at its default.
+    pub fn law(cells_series: u32, capacity_ah: f64) -> Self {
+        Self {
+            model: BatteryModel::Law,
+            cells_series,
+            cells_parallel: d_one_u(),
+            cutoff_cell_v: d_cutoff_v(),
+            initial_soc: d_one_f(),
+            capacity_ah,
+            nominal_voltage_v: None,
+            discharge_fraction: d_k(),
+            charge_efficiency: d_eta_c(),
+            soc_ceiling: d_one_f(),
+            temperature_c: d_temp(),
+        }
+    }
+
+    /// A pack of `cells_series` cells in series and `capacity_ah` (Ah) as an equivalent
+    /// circuit ([`crate::power::pack`]), every other field at its default.
+    pub fn circuit(cells_series: u32, capacity_ah: f64) -> Self {
+        Self {
+            model: BatteryModel::Circuit,
+            ..Self::law(cells_series, capacity_ah)
+        }
+    }
+
+    /// Cells in parallel (the circuit model; default 1).
+    pub fn with_cells_parallel(mut self, cells_parallel: u32) -> Self {
+        self.cells_parallel = cells_parallel;
+        self
+    }
+
+    /// Terminal voltage a cell may fall to under load (the circuit model), V (default 3.0 V).
+    pub fn with_cutoff_cell_v(mut self, cutoff_cell_v: f64) -> Self {
+        self.cutoff_cell_v = cutoff_cell_v;
+        self
+    }
+
+    /// State of charge at the start, 0–1 (the circuit model; default 1).
+    pub fn with_initial_soc(mut self, initial_soc: f64) -> Self {
+        self.initial_soc = initial_soc;
+        self
+    }
+
+    /// Nominal voltage, V (default 3.7 V a cell).
+    pub fn with_nominal_voltage_v(mut self, nominal_voltage_v: f64) -> Self {
+        self.nominal_voltage_v = Some(nominal_voltage_v);
+        self
+    }
+
+    /// Discharge fraction K: the share of the capacity a flight may use (default 0.8).
+    pub fn with_discharge_fraction(mut self, discharge_fraction: f64) -> Self {
+        self.discharge_fraction = discharge_fraction;
+        self
+    }
+
+    /// Fraction of the charging power stored (the law; default 0.9).
+    pub fn with_charge_efficiency(mut self, charge_efficiency: f64) -> Self {
+        self.charge_efficiency = charge_efficiency;
+        self
+    }
+
+    /// Highest state of charge charging reaches, 0–1 (the law; default 1).
+    pub fn with_soc_ceiling(mut self, soc_ceiling: f64) -> Self {
+        self.soc_ceiling = soc_ceiling;
+        self
+    }
+
+    /// Pack temperature for eqs. (21)–(25), °C (default 23 °C).
+    pub fn with_temperature_c(mut self, temperature_c: f64) -> Self {
+        self.temperature_c = temperature_c;
+        self
+    }
+}
+
 fn d_k() -> f64 {
     0.8
 }
@@ -266,4 +345,39 @@ fn d_one_f() -> f64 {
 }
 fn d_temp() -> f64 {
     23.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(src: &str) -> BatteryWorldSpec {
+        toml::from_str(src).expect("the TOML form parses")
+    }
+
+    #[test]
+    fn a_built_battery_equals_its_minimal_toml() {
+        let minimal = "cells_series = 4\ncapacity_ah = 5.2\n";
+        assert_eq!(BatteryWorldSpec::law(4, 5.2), parse(minimal));
+        assert_eq!(
+            BatteryWorldSpec::circuit(4, 5.2),
+            parse(&format!("model = \"circuit\"\n{minimal}"))
+        );
+        assert_eq!(
+            BatteryWorldSpec::circuit(4, 5.2)
+                .with_cells_parallel(2)
+                .with_cutoff_cell_v(3.2)
+                .with_initial_soc(0.5)
+                .with_nominal_voltage_v(14.8)
+                .with_discharge_fraction(0.7)
+                .with_charge_efficiency(0.85)
+                .with_soc_ceiling(0.95)
+                .with_temperature_c(10.0),
+            parse(&format!(
+                "model = \"circuit\"\n{minimal}cells_parallel = 2\ncutoff_cell_v = 3.2\n\
+                 initial_soc = 0.5\nnominal_voltage_v = 14.8\ndischarge_fraction = 0.7\n\
+                 charge_efficiency = 0.85\nsoc_ceiling = 0.95\ntemperature_c = 10.0\n"
+            ))
+        );
+    }
 }

@@ -74,6 +74,49 @@ fn d_soft() -> f64 {
     0.2
 }
 
+impl InverterSpec {
+    /// Every field at its default (an empty `[coil.inverter]`): a 48 V bus, 10 A limit.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// DC bus voltage, V (default 48 V).
+    pub fn with_bus_voltage_v(mut self, bus_voltage_v: f64) -> Self {
+        self.bus_voltage_v = bus_voltage_v;
+        self
+    }
+
+    /// Largest primary current (RMS), A (default 10 A).
+    pub fn with_current_limit_a(mut self, current_limit_a: f64) -> Self {
+        self.current_limit_a = current_limit_a;
+        self
+    }
+
+    /// On-resistance of one switch, Ω (default 0.02 Ω).
+    pub fn with_on_resistance_ohm(mut self, on_resistance_ohm: f64) -> Self {
+        self.on_resistance_ohm = on_resistance_ohm;
+        self
+    }
+
+    /// Loss while energised (gate drive, control), W (default 1 W).
+    pub fn with_fixed_loss_w(mut self, fixed_loss_w: f64) -> Self {
+        self.fixed_loss_w = fixed_loss_w;
+        self
+    }
+
+    /// Time to ramp I1 from 0 to the limit when a pad starts, s (default 0.2 s).
+    pub fn with_soft_start_s(mut self, soft_start_s: f64) -> Self {
+        self.soft_start_s = soft_start_s;
+        self
+    }
+
+    /// The coupling coefficient below which a pad shuts down (default 0.8 × `k_on`).
+    pub fn with_k_off(mut self, k_off: f64) -> Self {
+        self.k_off = Some(k_off);
+        self
+    }
+}
+
 impl Default for InverterSpec {
     fn default() -> Self {
         Self {
@@ -140,6 +183,62 @@ fn d_term() -> f64 {
 }
 fn d_recharge() -> f64 {
     4.0
+}
+
+impl ChargerSpec {
+    /// Every field at its default (an empty `[vehicle.receiver.charger]`): a 24 V DC link, a
+    /// 6 A / 4.10 V-per-cell CC/CV charger.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The DC-link voltage the receiver asks the pad to hold, V (default 24 V).
+    pub fn with_dc_link_v(mut self, dc_link_v: f64) -> Self {
+        self.dc_link_v = dc_link_v;
+        self
+    }
+
+    /// The DC-link voltage below which the charger takes only what flows, V (default 18 V).
+    pub fn with_dc_link_min_v(mut self, dc_link_min_v: f64) -> Self {
+        self.dc_link_min_v = dc_link_min_v;
+        self
+    }
+
+    /// Forward drop of one rectifier diode, V (default 0.5 V).
+    pub fn with_diode_drop_v(mut self, diode_drop_v: f64) -> Self {
+        self.diode_drop_v = diode_drop_v;
+        self
+    }
+
+    /// Charger efficiency, output over input (default 0.95).
+    pub fn with_efficiency(mut self, efficiency: f64) -> Self {
+        self.efficiency = efficiency;
+        self
+    }
+
+    /// Constant-current limit, A (default 6 A).
+    pub fn with_cc_current_a(mut self, cc_current_a: f64) -> Self {
+        self.cc_current_a = cc_current_a;
+        self
+    }
+
+    /// Constant-voltage limit per cell, V (default 4.10 V).
+    pub fn with_cv_cell_v(mut self, cv_cell_v: f64) -> Self {
+        self.cv_cell_v = cv_cell_v;
+        self
+    }
+
+    /// The CV current below which charging ends, A (default 0.26 A).
+    pub fn with_termination_current_a(mut self, termination_current_a: f64) -> Self {
+        self.termination_current_a = termination_current_a;
+        self
+    }
+
+    /// The open-circuit voltage per cell below which a terminated charger starts again, V (default 4.0 V).
+    pub fn with_recharge_cell_v(mut self, recharge_cell_v: f64) -> Self {
+        self.recharge_cell_v = recharge_cell_v;
+        self
+    }
 }
 
 impl Default for ChargerSpec {
@@ -577,5 +676,53 @@ impl RegulatedChain {
             battery_v: v_term,
         };
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse<T: serde::de::DeserializeOwned>(src: &str) -> T {
+        toml::from_str(src).expect("the TOML form parses")
+    }
+
+    #[test]
+    fn a_built_inverter_equals_its_minimal_toml() {
+        assert_eq!(InverterSpec::new(), parse::<InverterSpec>(""));
+        assert_eq!(
+            InverterSpec::new()
+                .with_bus_voltage_v(36.0)
+                .with_current_limit_a(8.0)
+                .with_on_resistance_ohm(0.01)
+                .with_fixed_loss_w(2.0)
+                .with_soft_start_s(0.1)
+                .with_k_off(0.03),
+            parse::<InverterSpec>(
+                "bus_voltage_v = 36.0\ncurrent_limit_a = 8.0\non_resistance_ohm = 0.01\n\
+                 fixed_loss_w = 2.0\nsoft_start_s = 0.1\nk_off = 0.03\n"
+            )
+        );
+    }
+
+    #[test]
+    fn a_built_charger_equals_its_minimal_toml() {
+        assert_eq!(ChargerSpec::new(), parse::<ChargerSpec>(""));
+        assert_eq!(
+            ChargerSpec::new()
+                .with_dc_link_v(20.0)
+                .with_dc_link_min_v(15.0)
+                .with_diode_drop_v(0.4)
+                .with_efficiency(0.9)
+                .with_cc_current_a(3.0)
+                .with_cv_cell_v(4.2)
+                .with_termination_current_a(0.1)
+                .with_recharge_cell_v(3.9),
+            parse::<ChargerSpec>(
+                "dc_link_v = 20.0\ndc_link_min_v = 15.0\ndiode_drop_v = 0.4\nefficiency = 0.9\n\
+                 cc_current_a = 3.0\ncv_cell_v = 4.2\ntermination_current_a = 0.1\n\
+                 recharge_cell_v = 3.9\n"
+            )
+        );
     }
 }

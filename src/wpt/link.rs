@@ -20,8 +20,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// `[coil]` of a world file.
-#[derive(Debug, Clone, Deserialize)]
+/// `[coil]` of a world file: the transmitter pads and the link settings. Built in code with
+/// [`Self::regulated`] or [`Self::unregulated`], [`Self::with_transmitter`] and the `with_*`
+/// setters (the defaults are those of the file form).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoilWorldSpec {
     /// Coupling evaluations per second (default: 100 Hz).
@@ -49,6 +51,62 @@ pub struct CoilWorldSpec {
 fn d_cutoff() -> f64 {
     1.0
 }
+
+impl CoilWorldSpec {
+    /// Pads whose regulated inverters (`[coil.inverter]`) charge each receiver's battery through
+    /// its rectifier and CC/CV charger; no pads yet, every other setting at its default.
+    pub fn regulated(inverter: crate::wpt::charger::InverterSpec) -> Self {
+        Self {
+            inverter: Some(inverter),
+            ..Self::unregulated()
+        }
+    }
+
+    /// Pads that are fixed voltage sources (each [`TransmitterSpec::with_drive_voltage_v`]) into
+    /// receivers that are fixed loads ([`ReceiverSpec::with_load_ohm`]); no pads yet, every
+    /// setting at its default (an empty `[coil]`).
+    pub fn unregulated() -> Self {
+        Self {
+            coupling_rate_hz: d_rate(),
+            k_on: d_k_on(),
+            transmitter: Vec::new(),
+            table: TableSpec::default(),
+            inverter: None,
+            cutoff_distance_m: d_cutoff(),
+        }
+    }
+
+    /// Adds a transmitter pad.
+    pub fn with_transmitter(mut self, t: TransmitterSpec) -> Self {
+        self.transmitter.push(t);
+        self
+    }
+
+    /// Coupling evaluations per second, Hz (default 100 Hz).
+    pub fn with_coupling_rate_hz(mut self, rate_hz: f64) -> Self {
+        self.coupling_rate_hz = rate_hz;
+        self
+    }
+
+    /// The coupling coefficient at which a pad is energised (default 0.02).
+    pub fn with_k_on(mut self, k_on: f64) -> Self {
+        self.k_on = k_on;
+        self
+    }
+
+    /// The pose table's axes, or none (default: [`TableSpec::default`]).
+    pub fn with_table(mut self, table: TableSpec) -> Self {
+        self.table = table;
+        self
+    }
+
+    /// The distance between a pad's centre and the receiver's beyond which their coupling is
+    /// taken as zero, m (default 1 m).
+    pub fn with_cutoff_distance_m(mut self, cutoff_m: f64) -> Self {
+        self.cutoff_distance_m = cutoff_m;
+        self
+    }
+}
 fn d_rate() -> f64 {
     100.0
 }
@@ -56,8 +114,9 @@ fn d_k_on() -> f64 {
     0.02
 }
 
-/// `[vehicle.receiver]`: a vehicle's receiver coil.
-#[derive(Debug, Clone, Deserialize)]
+/// `[vehicle.receiver]`: a vehicle's receiver coil. Built in code with [`Self::new`] and the
+/// `with_*` setters (the defaults are those of the file form).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReceiverSpec {
     /// Coil file, relative to the world file.
@@ -78,8 +137,50 @@ pub struct ReceiverSpec {
     pub charger: Option<crate::wpt::charger::ChargerSpec>,
 }
 
-/// `[[coil.transmitter]]`.
-#[derive(Debug, Clone, Deserialize)]
+impl ReceiverSpec {
+    /// The coil of `file` (relative to the world's folder) mounted at the origin of the model
+    /// link `link`, in its frame; an unregulated link's load and a regulated one's charger at
+    /// their defaults.
+    pub fn new(file: impl Into<PathBuf>, link: impl Into<String>) -> Self {
+        Self {
+            file: file.into(),
+            link: link.into(),
+            offset_m: [0.0; 3],
+            rpy_rad: [0.0; 3],
+            load_ohm: None,
+            charger: None,
+        }
+    }
+
+    /// Its centre in the link frame, m (default the link's origin).
+    pub fn with_offset_m(mut self, offset_m: [f64; 3]) -> Self {
+        self.offset_m = offset_m;
+        self
+    }
+
+    /// Its orientation in the link frame (URDF roll-pitch-yaw), rad (default level).
+    pub fn with_rpy_rad(mut self, rpy_rad: [f64; 3]) -> Self {
+        self.rpy_rad = rpy_rad;
+        self
+    }
+
+    /// Load resistance of an unregulated link, Ω.
+    pub fn with_load_ohm(mut self, load_ohm: f64) -> Self {
+        self.load_ohm = Some(load_ohm);
+        self
+    }
+
+    /// Rectifier and charger of a regulated link (default: every field of
+    /// [`crate::wpt::charger::ChargerSpec`] at its default).
+    pub fn with_charger(mut self, charger: crate::wpt::charger::ChargerSpec) -> Self {
+        self.charger = Some(charger);
+        self
+    }
+}
+
+/// `[[coil.transmitter]]`: one pad. Built in code with [`Self::new`] and the `with_*` setters
+/// (the defaults are those of the file form).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TransmitterSpec {
     /// Name.
@@ -102,8 +203,42 @@ fn d_housing() -> f64 {
     0.02
 }
 
-/// `[coil.table]`.
-#[derive(Debug, Clone, Copy, Deserialize)]
+impl TransmitterSpec {
+    /// The pad `name` of the coil in `file` (relative to the world's folder), its mid-plane
+    /// centred at `center_m` in the world (m), lying flat; its housing and an unregulated
+    /// link's drive at their defaults.
+    pub fn new(name: impl Into<String>, file: impl Into<PathBuf>, center_m: [f64; 3]) -> Self {
+        Self {
+            name: name.into(),
+            file: file.into(),
+            center_m,
+            yaw_rad: 0.0,
+            drive_voltage_v: None,
+            housing_thickness_m: d_housing(),
+        }
+    }
+
+    /// Rotation about world z, rad (default 0).
+    pub fn with_yaw_rad(mut self, yaw_rad: f64) -> Self {
+        self.yaw_rad = yaw_rad;
+        self
+    }
+
+    /// Source voltage (RMS) of an unregulated link, V.
+    pub fn with_drive_voltage_v(mut self, voltage_v: f64) -> Self {
+        self.drive_voltage_v = Some(voltage_v);
+        self
+    }
+
+    /// Thickness of the housing collider around the windings, m (default 0.02 m).
+    pub fn with_housing_thickness_m(mut self, thickness_m: f64) -> Self {
+        self.housing_thickness_m = thickness_m;
+        self
+    }
+}
+
+/// `[coil.table]`: the axes of the pose table of M (its default is the file form's).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableSpec {
     /// Build and use the table.
@@ -146,10 +281,20 @@ fn d_tilt() -> Axis {
 impl Default for TableSpec {
     fn default() -> Self {
         Self {
-            enabled: true,
+            enabled: d_true(),
             gap_m: d_gap(),
             offset_m: d_offset(),
             tilt_rad: d_tilt(),
+        }
+    }
+}
+
+impl TableSpec {
+    /// No table: every coupling is evaluated exactly (or from the field table).
+    pub fn disabled() -> Self {
+        Self {
+            enabled: false,
+            ..Self::default()
         }
     }
 }
@@ -609,5 +754,71 @@ impl Receiver {
         self.chain = chain;
         best.exact = exact;
         best
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::wpt::charger::InverterSpec;
+
+    fn parse<T: serde::de::DeserializeOwned>(src: &str) -> T {
+        toml::from_str(src).expect("the TOML form parses")
+    }
+
+    #[test]
+    fn a_built_coil_world_equals_its_minimal_toml() {
+        assert_eq!(CoilWorldSpec::unregulated(), parse::<CoilWorldSpec>(""));
+        assert_eq!(
+            CoilWorldSpec::regulated(InverterSpec::new()),
+            parse::<CoilWorldSpec>("[inverter]\n")
+        );
+        let built = CoilWorldSpec::regulated(InverterSpec::new().with_bus_voltage_v(36.0))
+            .with_transmitter(TransmitterSpec::new("pad", "tx.toml", [0.0, 0.0, 0.015]))
+            .with_k_on(0.05)
+            .with_coupling_rate_hz(50.0)
+            .with_cutoff_distance_m(0.8)
+            .with_table(TableSpec::disabled());
+        let parsed: CoilWorldSpec = parse(
+            "k_on = 0.05\ncoupling_rate_hz = 50.0\ncutoff_distance_m = 0.8\n\
+             [inverter]\nbus_voltage_v = 36.0\n[table]\nenabled = false\n\
+             [[transmitter]]\nname = \"pad\"\nfile = \"tx.toml\"\ncenter_m = [0.0, 0.0, 0.015]\n",
+        );
+        assert_eq!(built, parsed);
+    }
+
+    #[test]
+    fn a_built_transmitter_equals_its_minimal_toml() {
+        let minimal = "name = \"pad\"\nfile = \"tx.toml\"\ncenter_m = [1.0, 2.0, 0.0]\n";
+        let built = TransmitterSpec::new("pad", "tx.toml", [1.0, 2.0, 0.0]);
+        assert_eq!(built, parse::<TransmitterSpec>(minimal));
+        assert_eq!(
+            built
+                .with_yaw_rad(0.5)
+                .with_drive_voltage_v(20.0)
+                .with_housing_thickness_m(0.03),
+            parse::<TransmitterSpec>(&format!(
+                "{minimal}yaw_rad = 0.5\ndrive_voltage_v = 20.0\nhousing_thickness_m = 0.03\n"
+            ))
+        );
+    }
+
+    #[test]
+    fn a_built_receiver_equals_its_minimal_toml() {
+        let minimal = "file = \"rx.toml\"\nlink = \"receiver\"\n";
+        let built = ReceiverSpec::new("rx.toml", "receiver");
+        assert_eq!(built, parse::<ReceiverSpec>(minimal));
+        let charger = crate::wpt::charger::ChargerSpec::new().with_cc_current_a(3.0);
+        assert_eq!(
+            built
+                .with_offset_m([0.0, 0.0, -0.05])
+                .with_rpy_rad([0.0, 0.1, 0.0])
+                .with_load_ohm(10.0)
+                .with_charger(charger),
+            parse::<ReceiverSpec>(&format!(
+                "{minimal}offset_m = [0.0, 0.0, -0.05]\nrpy_rad = [0.0, 0.1, 0.0]\n\
+                 load_ohm = 10.0\n[charger]\ncc_current_a = 3.0\n"
+            ))
+        );
     }
 }
