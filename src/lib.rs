@@ -19,6 +19,51 @@
 //! # Ok::<(), dronecoil::Error>(())
 //! ```
 //!
+//! ## A short tour
+//!
+//! [`prelude`] holds what a first program needs: `use dronecoil::prelude::*;`. Every quantity
+//! is in SI units, named by its suffix: `_m`, `_s`, `_rad`, `_m_s` (m/s), `_rad_s` (rad/s),
+//! `_n` (N), `_w` (W), `_j` (J), `_a` (A), `_v` (V), `_ah` (Ah), `_ohm`, `_h` (H), `_hz`;
+//! positions are in the world frame (z up), quaternions `[x, y, z, w]`.
+//!
+//! - **A world.** [`World::load`] reads a world file (`worlds/*.toml`, the user guide's
+//!   schema) and [`World::from_spec`] validates one built in code: a [`WorldSpec::new`]
+//!   (duration, s) with [`VehicleSpec::new`]`(name, urdf)` entries, static boxes
+//!   ([`config::world::StaticBoxSpec::new`]) and coils ([`wpt::link::CoilWorldSpec`]: pads
+//!   with their inverter, each vehicle's [`wpt::link::ReceiverSpec`] and
+//!   [`power::onboard::BatteryWorldSpec`]) — every builder's defaults are the file form's.
+//! - **A run.** [`io::run::run`] flies a world to its end and returns each vehicle's metrics
+//!   ([`io::run::RunOutcome`]), writing CSV/JSON to [`io::run::RunOptions::out_dir`];
+//!   [`io::sweep`] runs many on rayon.
+//! - **A simulation by hand.** [`Simulation::new`], then [`Simulation::step`] (one physics
+//!   step of [`Simulation::dt_s`], default 1 ms). Look a vehicle up once with
+//!   [`Simulation::vehicle_id`] and use its [`VehicleId`] each step: read it with
+//!   [`Simulation::vehicle_by_id`] (its sample: pose, rates, rotor speeds and currents, the
+//!   link, the battery), fly it to a [`sim::MultirotorSetpoint`] or [`sim::BenchSetpoint`],
+//!   or close your own loop with [`Simulation::command_rotor_speeds`] (rad/s) or
+//!   [`Simulation::command_rotor_thrusts`] (N). Each command also takes the vehicle's name,
+//!   looked up at every call.
+//! - **Errors.** Every fallible call returns [`Result`]; an [`Error`] names the file, line and
+//!   field at fault, or the time, body and quantity of a run that diverged.
+//!
+//! ```no_run
+//! use dronecoil::prelude::*;
+//! let quad = VehicleSpec::new("quad", "models/quadrotor.urdf")
+//!     .with_start_position_m([0.0, 0.0, 1.0]);
+//! let world = World::from_spec(WorldSpec::new(5.0).with_vehicle(quad), ".".as_ref())?;
+//! let mut sim = Simulation::new(&world)?;
+//! let id = sim.vehicle_id("quad")?;
+//! let climb = MultirotorSetpoint { position_m: [0.0, 0.0, 1.5], yaw_rad: 0.0 };
+//! sim.set_multirotor_setpoint(id, climb)?;
+//! while sim.time_s() < 5.0 {
+//!     sim.step()?;
+//! }
+//! let q = sim.vehicle_by_id(id).and_then(|v| v.as_multirotor()).expect("a multirotor");
+//! let s = q.sample();
+//! println!("z = {:.3} m, drawing {:.1} W", s.position_m[2], s.power_draw_w);
+//! # Ok::<(), Error>(())
+//! ```
+//!
 //! ## Features
 //!
 //! The default build is the simulator alone (rapier3d, the models, the outputs as CSV and
@@ -39,6 +84,7 @@
 //! | configuration | [`config`]: world files resolved into typed vehicle configs |
 //! | simulation | [`sim`]: the rapier world, the vehicles' stages, the step |
 //! | runs | [`io`]: the runner, outputs, sweeps, figures, the coupling curve over a world |
+//! | entry | [`prelude`]: the first program's imports |
 #![warn(missing_docs)]
 
 pub mod aero;
@@ -49,6 +95,7 @@ pub mod error;
 pub mod estimate;
 pub mod io;
 pub mod power;
+pub mod prelude;
 pub mod sensors;
 pub mod sim;
 pub(crate) mod util;

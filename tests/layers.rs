@@ -40,6 +40,13 @@ const LAYERS: &[(&str, &[&str])] = &[
             "util", "error",
         ],
     ),
+    (
+        "prelude",
+        &[
+            "io", "sim", "config", "wpt", "estimate", "sensors", "power", "control", "aero",
+            "drive", "util", "error",
+        ],
+    ),
 ];
 
 fn src() -> PathBuf {
