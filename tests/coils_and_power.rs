@@ -1,115 +1,12 @@
-//! Coils and wireless power: the Neumann integral against Maxwell's closed form and against an
-//! independent Biot–Savart flux, the link efficiency at the paper's values, the pose table, the
-//! paper's coil pair, bad coil files, and the link inside the bench_ipt world.
+//! Coils and wireless power: the link efficiency at the paper's values, the pose table, the
+//! paper's coil pair, bad coil files, and the link inside the bench_ipt world. (The Neumann
+//! integral against Maxwell's closed form and against an independent Biot–Savart flux are unit
+//! tests of `wpt::inductance`.)
 
 mod common;
 
 use dronecoil::wpt::circuit as wpt;
 use dronecoil::wpt::coil::{Axis, Coil, MutualTable, mutual, pose};
-use dronecoil::wpt::inductance::{
-    MU0, circle_polyline, maxwell_coaxial, mutual_loop_curve, neumann_polylines,
-};
-use rapier3d::na::{Isometry3, Point3, Vector3};
-
-#[test]
-fn neumann_integral_matches_maxwell_for_coaxial_filaments() {
-    for (gap, nh) in [(0.05, 118.4650), (0.10, 68.8251), (0.20, 24.8128)] {
-        let a = circle_polyline(0.15, 0.0, 1024);
-        let b = circle_polyline(0.10, gap, 1024);
-        let m = neumann_polylines(&a, &b) * 1e9;
-        assert!(
-            (m / nh - 1.0).abs() < 1e-4,
-            "gap {gap}: Neumann {m} nH, Maxwell {nh}"
-        );
-        let closed = maxwell_coaxial(0.15, 0.10, gap) * 1e9;
-        assert!((closed / nh - 1.0).abs() < 1e-6, "closed form {closed}");
-        let fast = mutual_loop_curve(0.15, 0.10, &Isometry3::translation(0.0, 0.0, gap), 64) * 1e9;
-        assert!((fast / nh - 1.0).abs() < 1e-6, "fast path {fast}");
-    }
-}
-
-/// B of a closed polyline carrying 1 A at `p`, by the exact field of each straight segment
-/// (`μ0/(4π)·(t̂ × r̂⊥)·(cos α1 − cos α2)/d`).
-fn biot_savart(poly: &[Point3<f64>], p: &Point3<f64>) -> Vector3<f64> {
-    let mut b = Vector3::zeros();
-    for i in 0..poly.len() {
-        let (a0, a1) = (poly[i], poly[(i + 1) % poly.len()]);
-        let l = a1 - a0;
-        let t = l.normalize();
-        let r0 = p - a0;
-        let along = r0.dot(&t);
-        let perp = r0 - t * along;
-        let d = perp.norm();
-        let c1 = along / r0.norm();
-        let c2 = (along - l.norm()) / (p - a1).norm();
-        b += t.cross(&(perp / d)) * ((c1 - c2) / d);
-    }
-    b * (MU0 / (4.0 * std::f64::consts::PI))
-}
-
-#[test]
-fn offset_and_tilted_loops_match_the_flux_of_the_biot_savart_field() {
-    let (ra, rb) = (0.15, 0.10);
-    let tx = circle_polyline(ra, 0.0, 2048);
-    for (gap, off, tilt) in [(0.10, 0.05, 0.0), (0.08, 0.0, 0.3), (0.12, 0.07, -0.25)] {
-        let rx_pose = pose(gap, off, tilt);
-        // Flux through the receiver disk: Gauss–Legendre (16 nodes) in r, trapezoid in θ.
-        let (xs, ws) = gauss_legendre(24);
-        let n_th = 128;
-        let normal = rx_pose.rotation * Vector3::z();
-        let mut flux = 0.0;
-        for (x, w) in xs.iter().zip(&ws) {
-            let r = 0.5 * rb * (x + 1.0);
-            for j in 0..n_th {
-                let th = std::f64::consts::TAU * j as f64 / n_th as f64;
-                let p = rx_pose * Point3::new(r * th.cos(), r * th.sin(), 0.0);
-                let b = biot_savart(&tx, &p);
-                flux += b.dot(&normal) * r * (0.5 * rb * w) * (std::f64::consts::TAU / n_th as f64);
-            }
-        }
-        let fast = mutual_loop_curve(ra, rb, &rx_pose, 64);
-        let rx: Vec<Point3<f64>> = circle_polyline(rb, 0.0, 1024)
-            .iter()
-            .map(|p| rx_pose * p)
-            .collect();
-        let neumann = neumann_polylines(&circle_polyline(ra, 0.0, 1024), &rx);
-        assert!(
-            (fast / flux - 1.0).abs() < 1e-3,
-            "fast {fast} vs flux {flux}"
-        );
-        assert!(
-            (neumann / flux - 1.0).abs() < 1e-3,
-            "Neumann {neumann} vs flux {flux}"
-        );
-    }
-}
-
-fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
-    // Newton on Legendre polynomials.
-    let mut xs = Vec::new();
-    let mut ws = Vec::new();
-    for i in 0..n {
-        let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-        for _ in 0..100 {
-            let (mut p0, mut p1) = (1.0, x);
-            for k in 2..=n {
-                let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                p0 = p1;
-                p1 = p2;
-            }
-            let dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-            let dx = p1 / dp;
-            x -= dx;
-            if dx.abs() < 1e-15 {
-                let w = 2.0 / ((1.0 - x * x) * dp * dp);
-                xs.push(x);
-                ws.push(w);
-                break;
-            }
-        }
-    }
-    (xs, ws)
-}
 
 #[test]
 fn link_efficiency_at_the_papers_values() {
@@ -194,7 +91,8 @@ fn paper_coil_pair_has_the_papers_inductances_and_coupling() {
     let k = mutual(&tx, &rx, &pose(0.1, 0.0, 0.0)) / (tx.inductance_h * rx.inductance_h).sqrt();
     assert!((k - 0.10).abs() < 0.003, "k(0.1 m) = {k}");
     // The naive N²-formula badly overestimates the multi-turn transmitter.
-    let naive = MU0 * 400.0 * 0.1465 * ((8.0 * 0.1465f64 / 0.0015).ln() - 2.0);
+    let mu0 = 4.0e-7 * std::f64::consts::PI;
+    let naive = mu0 * 400.0 * 0.1465 * ((8.0 * 0.1465f64 / 0.0015).ln() - 2.0);
     assert!(
         naive > 1.3 * tx.inductance_h,
         "naive {naive} vs {}",

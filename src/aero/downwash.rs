@@ -16,13 +16,13 @@
 //! inflow and its body through drag (`crate::aero::drag`).
 
 /// Depth below a vehicle beyond which its wake is ignored, m.
-pub const MAX_DROP_M: f64 = 8.0;
+pub(crate) const MAX_DROP_M: f64 = 8.0;
 /// Growth of the Gaussian wake radius per metre of depth.
 pub const SPREAD: f64 = 0.113;
 
 /// One vehicle's wake source: where it is and what it pushes down.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Wake {
+pub(crate) struct Wake {
     /// The vehicle's centre (of its rotor hubs), m.
     pub position_m: [f64; 3],
     /// Its total thrust, N.
@@ -33,13 +33,13 @@ pub struct Wake {
 
 impl Wake {
     /// How far to the side the wake reaches at most, m.
-    pub fn max_reach_m(radius_m: f64) -> f64 {
+    pub(crate) fn max_reach_m(radius_m: f64) -> f64 {
         3.0 * (radius_m + SPREAD * MAX_DROP_M)
     }
 
     /// The wake's downward velocity at `at_m` (≥ 0; zero above the source or out of reach)
     /// in air of density `rho_kg_m3`, m/s.
-    pub fn velocity_down_m_s(&self, at_m: [f64; 3], rho_kg_m3: f64) -> f64 {
+    pub(crate) fn velocity_down_m_s(&self, at_m: [f64; 3], rho_kg_m3: f64) -> f64 {
         let dz = self.position_m[2] - at_m[2];
         if !(dz > 0.0 && dz < MAX_DROP_M) || self.thrust_n <= 0.0 {
             return 0.0;
@@ -60,7 +60,7 @@ impl Wake {
 /// `rho_kg_m3`: the sum over the sources within `reach_m` in x (the largest
 /// [`Wake::max_reach_m`]), found by a window search of `order` (the wakes' indices sorted by x),
 /// m/s.
-pub fn downwash_at(
+pub(crate) fn downwash_at(
     wakes: &[Wake],
     order: &[u32],
     own: usize,

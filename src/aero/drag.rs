@@ -12,7 +12,7 @@
 use serde::Deserialize;
 
 /// Air density at sea level in the ISA, kg/m³.
-pub const SEA_LEVEL_DENSITY_KG_M3: f64 = 1.225;
+pub(crate) const SEA_LEVEL_DENSITY_KG_M3: f64 = 1.225;
 
 /// `[drag]` of a model's sidecar.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
@@ -33,7 +33,7 @@ pub struct Drag {
 impl Drag {
     /// The body's drag for the air-relative velocity `v_body_m_s` of the body (body frame) in air
     /// of density `rho_kg_m3`, body frame, N.
-    pub fn body_force_n(&self, v_body_m_s: [f64; 3], rho_kg_m3: f64) -> [f64; 3] {
+    pub(crate) fn body_force_n(&self, v_body_m_s: [f64; 3], rho_kg_m3: f64) -> [f64; 3] {
         let speed = (v_body_m_s[0].powi(2) + v_body_m_s[1].powi(2) + v_body_m_s[2].powi(2)).sqrt();
         let q = -0.5 * rho_kg_m3 * speed;
         [
@@ -45,7 +45,12 @@ impl Drag {
 
     /// One rotor's drag and inflow force at speed `omega_rad_s` for the hub's air-relative
     /// velocity `v_m_s` and the unit thrust axis `axis` (both in one frame), N.
-    pub fn rotor_force_n(&self, omega_rad_s: f64, v_m_s: [f64; 3], axis: [f64; 3]) -> [f64; 3] {
+    pub(crate) fn rotor_force_n(
+        &self,
+        omega_rad_s: f64,
+        v_m_s: [f64; 3],
+        axis: [f64; 3],
+    ) -> [f64; 3] {
         let w = omega_rad_s.abs();
         let along = v_m_s[0] * axis[0] + v_m_s[1] * axis[1] + v_m_s[2] * axis[2];
         let mut f = [0.0; 3];
@@ -59,14 +64,14 @@ impl Drag {
     }
 
     /// Whether any coefficient is non-zero.
-    pub fn is_active(&self) -> bool {
+    pub(crate) fn is_active(&self) -> bool {
         self.body_cd_area_m2.iter().any(|c| *c != 0.0)
             || self.rotor_drag_n_s2_m_rad != 0.0
             || self.rotor_inflow_n_s2_m_rad != 0.0
     }
 
     /// Checks the coefficients; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (&'static str, String)> {
         if self
             .body_cd_area_m2
             .iter()

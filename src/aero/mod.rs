@@ -113,7 +113,7 @@ impl GroundEffect {
     }
 
     /// Checks the coefficients; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (&'static str, String)> {
         let finite_pos = |name: &'static str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
@@ -165,7 +165,7 @@ pub struct Propeller {
 
 impl Propeller {
     /// Free-air thrust `C_F·ω²` (eq. 8).
-    pub fn thrust_free_n(&self, omega_rad_s: f64) -> f64 {
+    pub(crate) fn thrust_free_n(&self, omega_rad_s: f64) -> f64 {
         self.c_f * omega_rad_s * omega_rad_s
     }
 
@@ -176,7 +176,7 @@ impl Propeller {
 
     /// Rotor speed that gives `thrust_n` in free air: the inverse of eq. (8), which the
     /// controllers use without knowledge of the ground effect.
-    pub fn omega_for_thrust(&self, thrust_n: f64) -> f64 {
+    pub(crate) fn omega_for_thrust(&self, thrust_n: f64) -> f64 {
         (thrust_n.max(0.0) / self.c_f).sqrt()
     }
 }

@@ -27,7 +27,7 @@ use serde::Deserialize;
 /// Metres per foot.
 const FT_M: f64 = 0.3048;
 /// The lowest convection speed the shaping filters use, m/s.
-pub const MIN_CONVECTION_M_S: f64 = 1.0;
+pub(crate) const MIN_CONVECTION_M_S: f64 = 1.0;
 
 /// `[wind]` of a world file.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -196,7 +196,7 @@ impl TurbulenceValues {
 
 impl Turbulence {
     /// Intensities and scale lengths at `height_m`.
-    pub fn params(&self, height_m: f64) -> DrydenParams {
+    pub(crate) fn params(&self, height_m: f64) -> DrydenParams {
         match *self {
             Turbulence::Preset(p) => mil_f_8785c(height_m, p.w20_m_s()),
             Turbulence::Explicit(v) => v.params(height_m),
@@ -225,7 +225,7 @@ impl WindSpec {
     }
 
     /// The gusts' sum at `t_s`, m/s.
-    pub fn gust_m_s(&self, t_s: f64) -> [f64; 3] {
+    pub(crate) fn gust_m_s(&self, t_s: f64) -> [f64; 3] {
         let mut g = [0.0; 3];
         for gust in &self.gusts {
             let u = (t_s - gust.t_s) / gust.duration_s;
@@ -240,7 +240,7 @@ impl WindSpec {
     }
 
     /// Checks the values; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (String, String)> {
         let bad = |f: &str, m: &str| Err((f.to_string(), m.to_string()));
         if !(self.speed_m_s.is_finite() && self.speed_m_s >= 0.0) {
             return bad("wind.speed_m_s", "must be finite and ≥ 0");

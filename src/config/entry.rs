@@ -118,7 +118,7 @@ pub struct Start {
 }
 
 /// Default bench start height, m.
-pub const DEFAULT_BENCH_Z_M: f64 = 0.1;
+pub(crate) const DEFAULT_BENCH_Z_M: f64 = 0.1;
 
 /// Aerodynamics settings of a vehicle.
 #[derive(Debug, Clone, Deserialize)]
@@ -213,7 +213,7 @@ pub struct Control {
 }
 
 /// Default of `control.estimate_feedback_from_s`, s.
-pub const DEFAULT_ESTIMATE_FEEDBACK_FROM_S: f64 = 5.0;
+pub(crate) const DEFAULT_ESTIMATE_FEEDBACK_FROM_S: f64 = 5.0;
 
 impl Control {
     /// The bench's gains: those given, the defaults for the rest.
@@ -298,7 +298,7 @@ pub struct Reference {
 }
 
 /// Evaluates a schedule at `t_s`, starting from `initial`.
-pub fn schedule_value(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
+pub(crate) fn schedule_value(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
     let mut value = initial;
     for s in segments {
         if t_s < s.t_s {
@@ -320,7 +320,7 @@ pub fn schedule_value(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
 }
 
 /// Second derivative of a schedule at `t_s` (of the smoothstep ramps; steps count as 0).
-pub fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
+pub(crate) fn schedule_accel(segments: &[Segment], initial: f64, t_s: f64) -> f64 {
     let mut value = initial;
     for s in segments {
         if t_s < s.t_s {

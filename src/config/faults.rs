@@ -78,7 +78,7 @@ impl FaultKind {
     }
 
     /// Checks the values; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (&'static str, String)> {
         match self {
             FaultKind::MotorLoss { fraction, .. } if !(0.0..=1.0).contains(fraction) => {
                 Err(("fraction", format!("must be within 0–1, got {fraction}")))

@@ -12,10 +12,10 @@ use std::collections::HashMap;
 use urdf_rs::{JointType, Pose, Robot};
 
 /// Where each original link ended up: `(body link, pose of the link in the body link's frame)`.
-pub type Frames = HashMap<String, (String, Isometry3<f64>)>;
+pub(crate) type Frames = HashMap<String, (String, Isometry3<f64>)>;
 
 /// A URDF pose as an isometry (rpy is fixed-axis X-Y-Z, i.e. `Rz(yaw)·Ry(pitch)·Rx(roll)`).
-pub fn iso(p: &Pose) -> Isometry3<f64> {
+pub(crate) fn iso(p: &Pose) -> Isometry3<f64> {
     let r = UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]);
     Isometry3::from_parts(Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]), r)
 }
@@ -66,7 +66,7 @@ fn combine(
 
 /// Merges every fixed joint's child into its parent. Returns the lumped robot and the frames
 /// of all original links.
-pub fn lump_fixed_links(robot: &Robot) -> (Robot, Frames) {
+pub(crate) fn lump_fixed_links(robot: &Robot) -> (Robot, Frames) {
     let mut robot = robot.clone();
     let mut frames: Frames = robot
         .links

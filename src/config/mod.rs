@@ -4,9 +4,9 @@
 
 pub mod entry;
 pub mod faults;
-pub mod lump;
+pub(crate) mod lump;
 pub mod model;
-pub mod overrides;
+pub(crate) mod overrides;
 mod validate;
 pub mod vehicle;
 mod warnings;

@@ -364,20 +364,23 @@ impl Model {
     }
 
     /// The URDF joint named `name`.
-    pub fn joint(&self, name: &str) -> Option<&urdf_rs::Joint> {
+    pub(crate) fn joint(&self, name: &str) -> Option<&urdf_rs::Joint> {
         self.robot.joints.iter().find(|j| j.name == name)
     }
 }
 
-pub use crate::util::check::{non_negative, positive};
+pub(crate) use crate::util::check::{non_negative, positive};
 
 /// Mesh formats a recording can show (rerun's `Asset3D`).
-pub const MESH_EXTENSIONS: [&str; 4] = ["stl", "obj", "glb", "gltf"];
+pub(crate) const MESH_EXTENSIONS: [&str; 4] = ["stl", "obj", "glb", "gltf"];
 
 /// The file of a URDF `<mesh filename>`: a path relative to the URDF's folder, or absolute, or a
 /// `file://` URI; `package://` URIs are refused (there is no ROS package path to resolve them),
 /// as are missing files and formats other than [`MESH_EXTENSIONS`].
-pub fn resolve_mesh(urdf_path: &Path, filename: &str) -> std::result::Result<PathBuf, String> {
+pub(crate) fn resolve_mesh(
+    urdf_path: &Path,
+    filename: &str,
+) -> std::result::Result<PathBuf, String> {
     if filename.starts_with("package://") {
         return Err(format!(
             "`{filename}`: package:// URIs are not resolved; give a path relative to the URDF"
@@ -408,7 +411,7 @@ fn find_line(src: &str, needle: &str) -> Option<usize> {
 
 /// Parses URDF text, reporting malformed XML with its line (from xml-rs' position) and schema
 /// errors (missing elements or attributes) with urdf-rs' message.
-pub fn parse_urdf(path: &Path, src: &str) -> Result<urdf_rs::Robot> {
+pub(crate) fn parse_urdf(path: &Path, src: &str) -> Result<urdf_rs::Robot> {
     // Well-formedness first: xml-rs knows where the fault is.
     use xml::common::Position;
     let reader = xml::reader::EventReader::from_str(src);

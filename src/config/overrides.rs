@@ -11,7 +11,7 @@ use std::path::Path;
 use toml_edit::{DocumentMut, Item, Table, Value};
 
 /// Parses an override's value as TOML, or takes it as a string.
-pub fn parse_value(raw: &str) -> Value {
+pub(crate) fn parse_value(raw: &str) -> Value {
     format!("v = {raw}")
         .parse::<DocumentMut>()
         .ok()
@@ -20,7 +20,7 @@ pub fn parse_value(raw: &str) -> Value {
 }
 
 /// Applies `overrides` to `src` (the text of `path`) and returns the new text.
-pub fn apply(path: &Path, src: &str, overrides: &[(String, String)]) -> Result<String> {
+pub(crate) fn apply(path: &Path, src: &str, overrides: &[(String, String)]) -> Result<String> {
     let mut doc: DocumentMut = src.parse().map_err(|e: toml_edit::TomlError| {
         let (line, column) = e
             .span()

@@ -9,7 +9,7 @@ use crate::wpt::link::CoilWorldSpec;
 use std::path::Path;
 
 /// Most vehicles one `[[vehicle]]` entry may make with `count`.
-pub const MAX_COUNT: u32 = 100_000;
+pub(crate) const MAX_COUNT: u32 = 100_000;
 
 /// What an entry's values are checked against: the world's step and coils, and how an error
 /// names the entry's field (file, line, `vehicle[i].field`).

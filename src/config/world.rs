@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// Largest time step accepted, s.
-pub const MAX_DT_S: f64 = 0.01;
+pub(crate) const MAX_DT_S: f64 = 0.01;
 
 /// The world-file schema. Unknown fields are refused.
 #[derive(Debug, Clone, Deserialize)]
@@ -297,7 +297,7 @@ pub struct VehicleEntry {
 
 impl VehicleEntry {
     /// The seed and owner name of its random streams in `world`.
-    pub fn stream_key<'a>(&'a self, world: &World) -> (u64, &'a str) {
+    pub(crate) fn stream_key<'a>(&'a self, world: &World) -> (u64, &'a str) {
         match &self.streams {
             Some((seed, owner)) => (*seed, owner.as_str()),
             None => (world.spec.seed, self.name.as_str()),
@@ -490,7 +490,12 @@ impl World {
 
     /// An [`Error::Invalid`] for `field` of the `entry`-th `[[vehicle]]`, named by the
     /// vehicle's name and located at the entry's line.
-    pub fn invalid_vehicle(&self, entry: usize, field: &str, message: impl Into<String>) -> Error {
+    pub(crate) fn invalid_vehicle(
+        &self,
+        entry: usize,
+        field: &str,
+        message: impl Into<String>,
+    ) -> Error {
         let name = self
             .spec
             .vehicles

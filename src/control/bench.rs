@@ -49,7 +49,7 @@ impl Default for BenchControlParams {
 /// A velocity-based disturbance observer on a plant `inertia·dv/dt = u + d`, with a first-order
 /// filter of cutoff `g`: `d̂ = g·inertia·v − x`, `dx/dt = −g·x + g·(u + g·inertia·v)`.
 #[derive(Debug, Clone)]
-pub struct Dob {
+pub(crate) struct Dob {
     inertia: f64,
     g: f64,
     x: f64,
@@ -59,7 +59,7 @@ pub struct Dob {
 
 impl Dob {
     /// An observer for a plant of mass or inertia `inertia`, cutoff `g` rad/s (0: off).
-    pub fn new(inertia: f64, g: f64) -> Self {
+    pub(crate) fn new(inertia: f64, g: f64) -> Self {
         Self {
             inertia,
             g,
@@ -70,7 +70,7 @@ impl Dob {
     }
 
     /// Updates with the velocity `v` and returns `d̂` (0 when off).
-    pub fn update(&mut self, v: f64, dt_s: f64) -> f64 {
+    pub(crate) fn update(&mut self, v: f64, dt_s: f64) -> f64 {
         let (g, j) = (self.g, self.inertia);
         if g <= 0.0 {
             return 0.0;
@@ -84,14 +84,14 @@ impl Dob {
     }
 
     /// Records the effort actually applied this step (seen by the next update).
-    pub fn applied(&mut self, u: f64) {
+    pub(crate) fn applied(&mut self, u: f64) {
         self.last_u = u;
     }
 }
 
 /// What the bench controller is fed each control step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct BenchFeedback {
+pub(crate) struct BenchFeedback {
     /// Altitude, m.
     pub z_m: f64,
     /// Vertical velocity, m/s.
@@ -105,7 +105,7 @@ pub struct BenchFeedback {
 /// The reference of one control step, with its accelerations (for the nominal inverse
 /// dynamics).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct BenchReference {
+pub(crate) struct BenchReference {
     /// Altitude reference, m.
     pub z_m: f64,
     /// Its second derivative, m/s².
@@ -118,7 +118,7 @@ pub struct BenchReference {
 
 /// Output of one control step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct BenchCommand {
+pub(crate) struct BenchCommand {
     /// Total vertical thrust reference `T_z,ref`, N.
     pub thrust_z_n: f64,
     /// Pitch torque reference `T_θ,ref`, N·m.
@@ -131,7 +131,7 @@ pub struct BenchCommand {
 
 /// Altitude PID + DOB and pitch PD of the bench.
 #[derive(Debug, Clone)]
-pub struct BenchController {
+pub(crate) struct BenchController {
     mass_kg: f64,
     inertia_kg_m2: f64,
     gravity_m_s2: f64,
@@ -149,7 +149,7 @@ pub struct BenchController {
 impl BenchController {
     /// Gains by pole placement on the nominal mass `mass_kg`, inertia `inertia_kg_m2` and arm
     /// `arm_m` (half the rotor spacing).
-    pub fn new(
+    pub(crate) fn new(
         params: &BenchControlParams,
         mass_kg: f64,
         inertia_kg_m2: f64,
@@ -175,7 +175,12 @@ impl BenchController {
     }
 
     /// One control step of length `dt_s` towards the reference.
-    pub fn update(&mut self, fb: &BenchFeedback, r: &BenchReference, dt_s: f64) -> BenchCommand {
+    pub(crate) fn update(
+        &mut self,
+        fb: &BenchFeedback,
+        r: &BenchReference,
+        dt_s: f64,
+    ) -> BenchCommand {
         let (z_ref_m, pitch_ref_rad) = (r.z_m, r.pitch_rad);
         let m = self.mass_kg;
         let d_z = self.dob_z.update(fb.vz_m_s, dt_s);
@@ -215,7 +220,7 @@ impl BenchController {
 /// Eq. (18b): rotor thrusts from the vertical thrust and the pitch torque. Rotor thrusts cannot
 /// be negative; when eq. (18b) would ask for that, the collective is raised just enough to keep
 /// the torque (attitude before altitude), so the torque is always delivered exactly.
-pub fn allocate(thrust_z_n: f64, torque_nm: f64, pitch_rad: f64, arm_m: f64) -> [f64; 2] {
+pub(crate) fn allocate(thrust_z_n: f64, torque_nm: f64, pitch_rad: f64, arm_m: f64) -> [f64; 2] {
     let c = pitch_rad.cos().max(0.1);
     let b = torque_nm / (2.0 * arm_m);
     let a = (thrust_z_n / (2.0 * c)).max(b.abs());

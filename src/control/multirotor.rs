@@ -27,7 +27,7 @@ use super::trajectory::TrajectorySample;
 
 /// The vertical acceleration demand's limit, in g: a step in the reference is flown at no more
 /// than half a g up or down, leaving the rotors the headroom the attitude loop needs.
-pub const VERTICAL_ACCEL_LIMIT_G: f64 = 0.5;
+pub(crate) const VERTICAL_ACCEL_LIMIT_G: f64 = 0.5;
 
 /// `[vehicle.control]` gains of a multirotor.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -63,7 +63,7 @@ impl Default for MultirotorGains {
 
 /// The state the controller closes on.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MultirotorState {
+pub(crate) struct MultirotorState {
     /// Position of the body origin, m.
     pub position_m: [f64; 3],
     /// Velocity, m/s.
@@ -76,7 +76,7 @@ pub struct MultirotorState {
 
 /// The cascaded controller with its allocation.
 #[derive(Debug, Clone)]
-pub struct MultirotorController {
+pub(crate) struct MultirotorController {
     gains: MultirotorGains,
     mass_kg: f64,
     inertia: [f64; 3],
@@ -88,7 +88,7 @@ pub struct MultirotorController {
 
 /// Output of one control step.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct MultirotorCommand {
+pub(crate) struct MultirotorCommand {
     /// Collective thrust, N, and body torques, N·m.
     pub wrench: [f64; 4],
     /// Attitude references (roll, pitch), rad.
@@ -101,7 +101,7 @@ impl MultirotorController {
     /// A controller for rotors at `hubs_m` (body frame, about the centre of mass) with spins
     /// `spins` and torque/thrust ratio `c_q_over_c_f`. `None` when the rotors cannot produce
     /// thrust, roll and pitch torque independently (fewer than three, or collinear).
-    pub fn new(
+    pub(crate) fn new(
         gains: MultirotorGains,
         mass_kg: f64,
         inertia: [f64; 3],
@@ -144,13 +144,8 @@ impl MultirotorController {
         })
     }
 
-    /// Rotors allocated to.
-    pub fn rotors(&self) -> usize {
-        self.alloc.len()
-    }
-
     /// Rotor thrusts (N, clamped at zero) for a wrench `[T, τx, τy, τz]`, written into `out`.
-    pub fn allocate(&self, wrench: &[f64; 4], out: &mut [f64]) {
+    pub(crate) fn allocate(&self, wrench: &[f64; 4], out: &mut [f64]) {
         for (o, row) in out.iter_mut().zip(&self.alloc) {
             let f: f64 = row.iter().zip(wrench).map(|(a, w)| a * w).sum();
             *o = f.max(0.0);
@@ -158,7 +153,7 @@ impl MultirotorController {
     }
 
     /// One control step towards the reference `r` at heading `yaw_ref`.
-    pub fn update(
+    pub(crate) fn update(
         &mut self,
         s: &MultirotorState,
         r: &TrajectorySample,

@@ -54,7 +54,7 @@ pub struct MotorState {
 
 /// A motor with its ESC: parameters and state.
 #[derive(Debug, Clone)]
-pub struct Motor {
+pub(crate) struct Motor {
     /// Constants.
     pub params: MotorParams,
     /// Speed loop.
@@ -109,7 +109,7 @@ impl Default for StepPlan {
 
 impl Motor {
     /// A motor at rest.
-    pub fn new(params: MotorParams, esc: EscParams, c_q: f64) -> Self {
+    pub(crate) fn new(params: MotorParams, esc: EscParams, c_q: f64) -> Self {
         Self {
             params,
             esc,
@@ -120,14 +120,14 @@ impl Motor {
     }
 
     /// Puts the motor at speed `omega_rad_s` in steady state (the current that holds it).
-    pub fn set_steady(&mut self, omega_rad_s: f64) {
+    pub(crate) fn set_steady(&mut self, omega_rad_s: f64) {
         self.state.omega_rad_s = omega_rad_s;
         self.state.current_a = self.steady_current_a(omega_rad_s);
         self.state.speed_error_integral_rad = 0.0;
     }
 
     /// The current that holds `omega_rad_s` constant: eq. (7) with friction.
-    pub fn steady_current_a(&self, omega_rad_s: f64) -> f64 {
+    pub(crate) fn steady_current_a(&self, omega_rad_s: f64) -> f64 {
         let p = &self.params;
         (self.c_q * omega_rad_s * omega_rad_s
             + p.viscous_nm_s_rad * omega_rad_s
@@ -135,8 +135,10 @@ impl Motor {
             / p.k_tau_nm_a
     }
 
-    /// Advances the motor by `dt_s` towards `omega_ref_rad_s`.
-    pub fn step(&mut self, omega_ref_rad_s: f64, dt_s: f64) {
+    /// Advances the motor by `dt_s` towards `omega_ref_rad_s` (the simulation interleaves
+    /// several motors' sub-steps instead).
+    #[cfg(test)]
+    pub(crate) fn step(&mut self, omega_ref_rad_s: f64, dt_s: f64) {
         let n = self.begin_step(omega_ref_rad_s, dt_s);
         for _ in 0..n {
             self.sub_step();
@@ -147,7 +149,7 @@ impl Motor {
     /// Plans a step of `dt_s` towards `omega_ref_rad_s` and returns its number of sub-steps.
     /// [`Self::step`] is `begin_step`, that many [`Self::sub_step`]s and [`Self::end_step`];
     /// apart, several motors' sub-steps can be interleaved (their dependency chains overlap).
-    pub fn begin_step(&mut self, omega_ref_rad_s: f64, dt_s: f64) -> usize {
+    pub(crate) fn begin_step(&mut self, omega_ref_rad_s: f64, dt_s: f64) -> usize {
         let p = self.params;
         if self.plan.dt_s != dt_s {
             let tau = self.esc.current_tau_s.max(1e-9);
@@ -176,14 +178,14 @@ impl Motor {
     }
 
     /// Sub-steps of the step planned by [`Self::begin_step`].
-    pub fn planned_sub_steps(&self) -> usize {
+    pub(crate) fn planned_sub_steps(&self) -> usize {
         self.plan.sub_steps
     }
 
     /// One sub-step of the step planned by [`Self::begin_step`]: the PI speed loop, the current
     /// lag (exact) and eq. (6) (explicit).
     #[inline]
-    pub fn sub_step(&mut self) {
+    pub(crate) fn sub_step(&mut self) {
         let c = &self.plan;
         let s = &mut self.state;
         let w = s.omega_rad_s;
@@ -201,7 +203,7 @@ impl Motor {
     }
 
     /// Ends a step: wraps the rotor angle to [0, 2π).
-    pub fn end_step(&mut self) {
+    pub(crate) fn end_step(&mut self) {
         use std::f64::consts::TAU;
         let a = &mut self.state.angle_rad;
         // Within one step the angle moves by less than a turn unless the step is long.
@@ -214,12 +216,12 @@ impl Motor {
     }
 
     /// Shaft (mechanical) power `K_τ·I·ω` minus nothing: the power the motor delivers, W.
-    pub fn mechanical_power_w(&self) -> f64 {
+    pub(crate) fn mechanical_power_w(&self) -> f64 {
         self.params.k_tau_nm_a * self.state.current_a * self.state.omega_rad_s
     }
 
     /// Electrical input power: mechanical power plus the copper loss `I²·R`, W.
-    pub fn electrical_power_w(&self) -> f64 {
+    pub(crate) fn electrical_power_w(&self) -> f64 {
         let i = self.state.current_a;
         self.mechanical_power_w() + i * i * self.params.resistance_ohm
     }

@@ -103,7 +103,7 @@ impl Default for EstimatorSpec {
 
 impl EstimatorSpec {
     /// Checks the values; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (&'static str, String)> {
         if !(self.lambda > 0.0 && self.lambda <= 1.0) {
             return Err(("lambda", format!("must be in (0, 1], got {}", self.lambda)));
         }
@@ -151,7 +151,7 @@ pub struct RotorNominal {
 
 /// One rotor's estimate.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct RotorEstimate {
+pub(crate) struct RotorEstimate {
     /// Estimated height, m.
     pub height_m: f64,
     /// Whether the estimate is saturated (out of ground effect, or below the model's floor).
@@ -230,7 +230,7 @@ struct SpeedModel {
 
 /// The estimator for a set of rotors.
 #[derive(Debug, Clone)]
-pub struct CurrentEstimator {
+pub(crate) struct CurrentEstimator {
     spec: EstimatorSpec,
     nominal: Vec<RotorNominal>,
     bounds: Vec<RatioBounds>,
@@ -246,7 +246,7 @@ const P_MAX: f64 = 1.0;
 
 impl CurrentEstimator {
     /// An estimator for rotors with the given nominal constants and half-spacing `arm_m`.
-    pub fn new(spec: EstimatorSpec, nominal: Vec<RotorNominal>, arm_m: f64) -> Self {
+    pub(crate) fn new(spec: EstimatorSpec, nominal: Vec<RotorNominal>, arm_m: f64) -> Self {
         let n = nominal.len();
         Self {
             spec,
@@ -271,7 +271,7 @@ impl CurrentEstimator {
 
     /// One update (a control step of `dt_s`) from the measured currents, the required thrusts and
     /// the speed references of the last control step.
-    pub fn update(
+    pub(crate) fn update(
         &mut self,
         current_meas_a: &[f64],
         thrust_req_n: &[f64],
@@ -355,7 +355,7 @@ impl CurrentEstimator {
     }
 
     /// Eq. (16) for two rotors: `(z, θ)`. Rotor 1 is at x = −l, so θ > 0 raises it.
-    pub fn altitude_pitch(&self) -> (f64, f64) {
+    pub(crate) fn altitude_pitch(&self) -> (f64, f64) {
         let h1 = self.rotors[0].height_m;
         let h2 = self.rotors.get(1).map_or(h1, |r| r.height_m);
         let s = ((h1 - h2) / (2.0 * self.arm_m)).clamp(-1.0, 1.0);
@@ -363,12 +363,12 @@ impl CurrentEstimator {
     }
 
     /// The saturation ceiling, m.
-    pub fn ceiling_m(&self) -> f64 {
+    pub(crate) fn ceiling_m(&self) -> f64 {
         self.spec.ceiling_m
     }
 
     /// Whether any rotor's estimate is saturated.
-    pub fn any_saturated(&self) -> bool {
+    pub(crate) fn any_saturated(&self) -> bool {
         self.rotors.iter().any(|r| r.saturated)
     }
 }
@@ -477,7 +477,7 @@ mod tests {
 /// bandwidth `ω_o`: `ż = v + 2ω_o·(z_m − z)`, `v̇ = a_model + ω_o²·(z_m − z)`, the same for pitch.
 /// It starts from the known take-off height, at rest, and never reads the true state.
 #[derive(Debug, Clone)]
-pub struct BenchObserver {
+pub(crate) struct BenchObserver {
     /// Altitude, m.
     pub z_m: f64,
     /// Vertical velocity, m/s.
@@ -495,7 +495,7 @@ pub struct BenchObserver {
 
 impl BenchObserver {
     /// An observer starting at `z0_m`, `pitch0_rad`, at rest.
-    pub fn new(
+    pub(crate) fn new(
         z0_m: f64,
         pitch0_rad: f64,
         bandwidth_rad_s: f64,
@@ -519,7 +519,7 @@ impl BenchObserver {
 
     /// One step of `dt_s` with the predicted rotor speeds `omega_rad_s` (rotor 1 at −l), the
     /// nominal rotor constants, and the current-based altitude and pitch.
-    pub fn update(
+    pub(crate) fn update(
         &mut self,
         omega_rad_s: &[f64],
         nominal: &[RotorNominal],
@@ -550,12 +550,12 @@ impl BenchObserver {
 
 impl CurrentEstimator {
     /// The nominal constants the estimator uses.
-    pub fn nominal(&self) -> &[RotorNominal] {
+    pub(crate) fn nominal(&self) -> &[RotorNominal] {
         &self.nominal
     }
 
     /// The predicted rotor speeds of the ESC model, rad/s.
-    pub fn predicted_speeds(&self, out: &mut [f64]) {
+    pub(crate) fn predicted_speeds(&self, out: &mut [f64]) {
         for (o, s) in out.iter_mut().zip(&self.speed) {
             *o = s.omega;
         }

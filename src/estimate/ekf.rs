@@ -155,7 +155,7 @@ pub struct EkfState {
 }
 
 /// GNSS refusals in a row after which the filter resets its position to the next fix.
-pub const GNSS_RESET_AFTER: u32 = 10;
+pub(crate) const GNSS_RESET_AFTER: u32 = 10;
 
 /// Past positions for delayed measurements, at the IMU rate.
 const HISTORY: usize = 128;
@@ -271,14 +271,14 @@ impl Ekf {
     }
 
     /// The covariance's diagonal (16 error states).
-    pub fn variances(&self) -> [f64; N] {
+    pub(crate) fn variances(&self) -> [f64; N] {
         std::array::from_fn(|i| self.cov[(i, i)])
     }
 
     /// The normalised estimation error squared of position, velocity and attitude for the true
     /// values (a diagnostic: the filter itself never sees them). `None` when the covariance
     /// block cannot be inverted.
-    pub fn nees_9(
+    pub(crate) fn nees_9(
         &self,
         position_m: [f64; 3],
         velocity_m_s: [f64; 3],
@@ -295,7 +295,7 @@ impl Ekf {
     }
 
     /// Integrates one IMU reading over `dt_s` (and the covariance when its period is up).
-    pub fn propagate(&mut self, imu: ImuReading, dt_s: f64) {
+    pub(crate) fn propagate(&mut self, imu: ImuReading, dt_s: f64) {
         let w = Vector3::from(imu.gyro_rad_s) - self.bg;
         let a = Vector3::from(imu.accel_m_s2) - self.ba;
         let r = self.q.to_rotation_matrix().into_inner();
@@ -406,7 +406,7 @@ impl Ekf {
     }
 
     /// A barometer altitude measured `age_s` ago, noise `std_m`.
-    pub fn update_baro(&mut self, altitude_m: f64, age_s: f64, std_m: f64) -> bool {
+    pub(crate) fn update_baro(&mut self, altitude_m: f64, age_s: f64, std_m: f64) -> bool {
         let p = self.position_ago(age_s);
         let y = SVector::<f64, 1>::new(altitude_m - (p.z + self.bb));
         let mut h = SMatrix::<f64, 1, N>::zeros();
@@ -420,7 +420,7 @@ impl Ekf {
     /// [`GNSS_RESET_AFTER`] refusals in a row the filter resets its position to the fix (its
     /// covariance to the fix's, uncorrelated): GNSS is the absolute reference, and a filter that
     /// refuses it for good is lost.
-    pub fn update_gnss(&mut self, fix_m: [f64; 3], age_s: f64, std_m: [f64; 2]) -> bool {
+    pub(crate) fn update_gnss(&mut self, fix_m: [f64; 3], age_s: f64, std_m: [f64; 2]) -> bool {
         let k = Source::Gnss as usize;
         if self.rejected_run[k] >= GNSS_RESET_AFTER {
             let now = Vector3::from(fix_m) + self.v * age_s;
@@ -454,7 +454,13 @@ impl Ekf {
 
     /// A range along the body's −z axis measured `age_s` ago over a surface at `elevation_m`
     /// (the map's, under the estimated position), noise `std_m`.
-    pub fn update_range(&mut self, range_m: f64, age_s: f64, elevation_m: f64, std_m: f64) -> bool {
+    pub(crate) fn update_range(
+        &mut self,
+        range_m: f64,
+        age_s: f64,
+        elevation_m: f64,
+        std_m: f64,
+    ) -> bool {
         let p = self.position_ago(age_s);
         let c = self.q.to_rotation_matrix()[(2, 2)];
         if c < 0.5 {
@@ -475,7 +481,7 @@ impl Ekf {
     /// The current-based plane fit `[z, b, c]` (hub-centroid height above the surface at
     /// `elevation_m`, and the world's up direction's body x and y components), with the fit's
     /// unit covariance; `hub_centroid_z_m` is the hubs' centroid height in the body frame.
-    pub fn update_currents(
+    pub(crate) fn update_currents(
         &mut self,
         fit: [f64; 3],
         unit_covariance: &[[f64; 3]; 3],

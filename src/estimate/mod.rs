@@ -5,4 +5,4 @@
 pub mod current;
 pub mod ekf;
 pub mod identify;
-pub mod plane_fit;
+pub(crate) mod plane_fit;

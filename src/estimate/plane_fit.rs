@@ -10,7 +10,7 @@ use rapier3d::na::{Matrix3, Vector3};
 
 /// The pseudo-inverse of the hub layout, computed once.
 #[derive(Debug, Clone)]
-pub struct PlaneFit {
+pub(crate) struct PlaneFit {
     /// Row k of `(AᵀA)⁻¹Aᵀ` as one `[z, b, c]` triple per rotor.
     weights: Vec<[f64; 3]>,
 }
@@ -18,7 +18,7 @@ pub struct PlaneFit {
 impl PlaneFit {
     /// For hubs at `hubs_xy` (body frame, about their centroid); `None` for fewer than three
     /// or collinear hubs.
-    pub fn new(hubs_xy: &[[f64; 2]]) -> Option<Self> {
+    pub(crate) fn new(hubs_xy: &[[f64; 2]]) -> Option<Self> {
         if hubs_xy.len() < 3 {
             return None;
         }
@@ -43,19 +43,9 @@ impl PlaneFit {
         Some(Self { weights })
     }
 
-    /// Rotors the fit was built for.
-    pub fn len(&self) -> usize {
-        self.weights.len()
-    }
-
-    /// Whether it was built for no rotor (never, by construction).
-    pub fn is_empty(&self) -> bool {
-        self.weights.is_empty()
-    }
-
     /// The covariance of the fit's `[z, b, c]` (height, `−sin θ`, `cos θ·sin φ`) per unit
     /// variance of independent rotor heights: `(AᵀA)⁻¹ = Σ_i w_i w_iᵀ`.
-    pub fn unit_covariance(&self) -> [[f64; 3]; 3] {
+    pub(crate) fn unit_covariance(&self) -> [[f64; 3]; 3] {
         let mut c = [[0.0; 3]; 3];
         for w in &self.weights {
             for (i, row) in c.iter_mut().enumerate() {
@@ -68,7 +58,7 @@ impl PlaneFit {
     }
 
     /// The raw fit `[z, b, c]` of the heights: `h_i = z + b·x_i + c·y_i`.
-    pub fn coefficients(&self, heights: &[f64]) -> [f64; 3] {
+    pub(crate) fn coefficients(&self, heights: &[f64]) -> [f64; 3] {
         let mut p = [0.0; 3];
         for (w, h) in self.weights.iter().zip(heights) {
             for k in 0..3 {
@@ -79,7 +69,7 @@ impl PlaneFit {
     }
 
     /// `(z, roll, pitch)` from the rotor heights (in rotor order).
-    pub fn fit(&self, heights: &[f64]) -> (f64, f64, f64) {
+    pub(crate) fn fit(&self, heights: &[f64]) -> (f64, f64, f64) {
         let p = self.coefficients(heights);
         let theta = (-p[1]).clamp(-1.0, 1.0).asin();
         let phi = (p[2] / theta.cos()).clamp(-1.0, 1.0).asin();

@@ -9,7 +9,7 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 /// Writes one vehicle's `timeseries.csv`.
-pub struct CsvWriter {
+pub(crate) struct CsvWriter {
     out: BufWriter<File>,
     path: PathBuf,
     layout: Layout,
@@ -26,7 +26,7 @@ fn cell(o: &mut impl Write, f: Format, v: f64) -> std::io::Result<()> {
 
 impl CsvWriter {
     /// Creates `path` and writes the header for `vehicle`.
-    pub fn create(path: &Path, vehicle: &Vehicle) -> Result<Self> {
+    pub(crate) fn create(path: &Path, vehicle: &Vehicle) -> Result<Self> {
         let file = File::create(path).map_err(|e| Error::io(path, e))?;
         let layout = Layout::of(vehicle);
         let mut out = BufWriter::with_capacity(1 << 16, file);
@@ -39,7 +39,7 @@ impl CsvWriter {
     }
 
     /// Appends the vehicle's current sample.
-    pub fn row(&mut self, vehicle: &Vehicle) -> Result<()> {
+    pub(crate) fn row(&mut self, vehicle: &Vehicle) -> Result<()> {
         let o = &mut self.out;
         let formats = self.layout.formats();
         let mut k = 0;
@@ -59,7 +59,7 @@ impl CsvWriter {
             .map_err(|e| Error::io(&self.path, e))
     }
     /// Flushes the buffer.
-    pub fn flush(&mut self) -> Result<()> {
+    pub(crate) fn flush(&mut self) -> Result<()> {
         self.out.flush().map_err(|e| Error::io(&self.path, e))
     }
 }

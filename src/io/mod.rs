@@ -5,7 +5,7 @@
 pub mod blueprint;
 pub mod columns;
 pub mod coupling;
-pub mod csv;
+pub(crate) mod csv;
 #[cfg(feature = "plot")]
 pub(crate) mod fonts;
 pub mod metrics;

@@ -14,7 +14,7 @@
 use serde::Serialize;
 
 /// Reference temperature of eqs. (21)–(22), °C.
-pub const REFERENCE_TEMPERATURE_C: f64 = 23.0;
+pub(crate) const REFERENCE_TEMPERATURE_C: f64 = 23.0;
 
 /// The coefficients of eq. (20).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -128,7 +128,7 @@ impl Battery {
     }
 
     /// State of charge, `1 − C/C_0`.
-    pub fn state_of_charge(&self) -> f64 {
+    pub(crate) fn state_of_charge(&self) -> f64 {
         1.0 - self.discharged_ah / self.capacity_ah
     }
 
@@ -143,7 +143,7 @@ impl Battery {
     }
 
     /// Energy offered to the pack by charging so far, J.
-    pub fn energy_charged_j(&self) -> f64 {
+    pub(crate) fn energy_charged_j(&self) -> f64 {
         self.charged_j
     }
 

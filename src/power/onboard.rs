@@ -149,7 +149,7 @@ impl Onboard {
     }
 
     /// Capacity a flight may use, Ah: `K·C_0` (the discharge fraction) in both models.
-    pub fn usable_ah(&self) -> f64 {
+    pub(crate) fn usable_ah(&self) -> f64 {
         match self {
             Onboard::Law { pack, .. } => pack.discharge_fraction * pack.capacity_ah,
             Onboard::Circuit { usable_ah, .. } => *usable_ah,

@@ -18,10 +18,10 @@
 use serde::Serialize;
 
 /// Capacity of the cited cell, Ah.
-pub const REFERENCE_CELL_AH: f64 = 0.85;
+pub(crate) const REFERENCE_CELL_AH: f64 = 0.85;
 
 /// Open-circuit voltage of one cell at state of charge `s` (0–1), V.
-pub fn cell_ocv_v(s: f64) -> f64 {
+pub(crate) fn cell_ocv_v(s: f64) -> f64 {
     -1.031 * (-35.0 * s).exp() + 3.685 + 0.2156 * s - 0.1178 * s * s + 0.3201 * s * s * s
 }
 
@@ -171,7 +171,7 @@ impl Pack {
     }
 
     /// Voltage across the RC pair (discharge positive), V.
-    pub fn rc_v(&self) -> f64 {
+    pub(crate) fn rc_v(&self) -> f64 {
         self.v_rc
     }
 

@@ -257,7 +257,7 @@ pub fn best_endurance(v: &Vehicle) -> Option<BestEndurance> {
 
 /// Coefficients q0, q1, q2, q4 of eq. (29). With `with_density` the factor ρ that a fresh
 /// derivation puts in q2 and q4 is included; without it they are as printed (eqs. 32–33).
-pub fn closed_form_coefficients(v: &Vehicle, with_density: bool) -> Option<[f64; 4]> {
+pub(crate) fn closed_form_coefficients(v: &Vehicle, with_density: bool) -> Option<[f64; 4]> {
     let f = &v.file;
     let (rho, mu) = f.atmosphere.density_viscosity();
     let n = f.vehicle.rotors as f64;

@@ -8,9 +8,9 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// Standard gravity used by paper 001, m/s².
-pub const G_M_S2: f64 = 9.81;
+pub(crate) const G_M_S2: f64 = 9.81;
 /// Specific gas constant of dry air, J/(kg·K).
-pub const R_AIR: f64 = 287.05;
+pub(crate) const R_AIR: f64 = 287.05;
 
 /// The vehicle-file schema.
 #[derive(Debug, Clone, Deserialize)]
@@ -108,7 +108,7 @@ pub struct EfficiencyPoly {
 
 impl Drive {
     /// η_e at rotor speed `omega_rad_s` and torque `torque_nm`.
-    pub fn efficiency_at(&self, omega_rad_s: f64, torque_nm: f64) -> f64 {
+    pub(crate) fn efficiency_at(&self, omega_rad_s: f64, torque_nm: f64) -> f64 {
         if let Some(p) = &self.efficiency_poly {
             let (w, q) = (omega_rad_s, torque_nm);
             p.p00 + p.p10 * w + p.p01 * q + p.p20 * w * w + p.p11 * w * q + p.p02 * q * q
@@ -399,7 +399,7 @@ impl Vehicle {
     }
 
     /// Battery nominal voltage V_0, V.
-    pub fn battery_voltage_v(&self) -> Option<f64> {
+    pub(crate) fn battery_voltage_v(&self) -> Option<f64> {
         self.file
             .battery
             .map(|b| b.nominal_voltage_v.unwrap_or(3.7 * b.cells_series as f64))
@@ -421,7 +421,7 @@ impl Vehicle {
     }
 
     /// Battery weight/energy ratio χ, N/Wh.
-    pub fn weight_energy_ratio(&self) -> Option<f64> {
+    pub(crate) fn weight_energy_ratio(&self) -> Option<f64> {
         let b = self.file.battery?;
         b.weight_energy_ratio_n_per_wh.or_else(|| {
             b.mass_kg

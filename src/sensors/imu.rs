@@ -80,7 +80,7 @@ impl Default for ImuSpec {
 
 /// One IMU reading.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct ImuReading {
+pub(crate) struct ImuReading {
     /// Angular rate, body frame, rad/s.
     pub gyro_rad_s: [f64; 3],
     /// Specific force (acceleration minus gravity), body frame, m/s².

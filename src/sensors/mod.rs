@@ -9,7 +9,7 @@ pub mod gnss;
 pub mod imu;
 pub mod range;
 
-pub use crate::util::rng::{NoiseRng, noise_stream};
+pub(crate) use crate::util::rng::{NoiseRng, noise_stream};
 pub use current::CurrentSensor;
 
 use serde::Deserialize;
@@ -39,7 +39,7 @@ impl NavSensorsSpec {
     }
 
     /// Checks the values; returns the offending field and why.
-    pub fn validate(&self) -> Result<(), (String, String)> {
+    pub(crate) fn validate(&self) -> Result<(), (String, String)> {
         let check = |f: &str, v: f64, strict: bool| -> Result<(), (String, String)> {
             if v.is_finite() && (v > 0.0 || (!strict && v == 0.0)) {
                 Ok(())

@@ -77,7 +77,7 @@ impl Default for RangeSpec {
 
 /// Why a range reading is missing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RangeDropout {
+pub(crate) enum RangeDropout {
     /// Nothing within the range window.
     OutOfRange,
     /// The field of view straddles an edge.

@@ -2,7 +2,7 @@
 //! and what it was; the caller adds the file, line and field.
 
 /// Positive and finite, or why not.
-pub fn positive(v: f64) -> std::result::Result<(), String> {
+pub(crate) fn positive(v: f64) -> std::result::Result<(), String> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
@@ -11,7 +11,7 @@ pub fn positive(v: f64) -> std::result::Result<(), String> {
 }
 
 /// Non-negative and finite, or why not.
-pub fn non_negative(v: f64) -> std::result::Result<(), String> {
+pub(crate) fn non_negative(v: f64) -> std::result::Result<(), String> {
     if v.is_finite() && v >= 0.0 {
         Ok(())
     } else {

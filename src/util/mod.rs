@@ -4,5 +4,5 @@
 
 pub(crate) mod check;
 pub(crate) mod hash;
-pub mod rng;
+pub(crate) mod rng;
 pub(crate) mod toml;

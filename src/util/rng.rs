@@ -9,11 +9,11 @@ use super::hash::fnv1a64;
 use rand::SeedableRng;
 
 /// The generator of every noise stream.
-pub type NoiseRng = rand_chacha::ChaCha8Rng;
+pub(crate) type NoiseRng = rand_chacha::ChaCha8Rng;
 
 /// The stream of `sensor` on `owner` in a world seeded `world_seed`: a ChaCha8 key made of the
 /// seed and the FNV-1a hashes of both names (little-endian, 8 bytes each, then zeros).
-pub fn noise_stream(world_seed: u64, owner: &str, sensor: &str) -> NoiseRng {
+pub(crate) fn noise_stream(world_seed: u64, owner: &str, sensor: &str) -> NoiseRng {
     let mut key = [0u8; 32];
     key[..8].copy_from_slice(&world_seed.to_le_bytes());
     key[8..16].copy_from_slice(&fnv1a64(owner.as_bytes()).to_le_bytes());

@@ -6,7 +6,7 @@ use serde::de::DeserializeOwned;
 use std::path::Path;
 
 /// 1-based (line, column) of a byte offset in `src`.
-pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(src.len());
     let before = &src[..offset];
     let line = before.matches('\n').count() + 1;
@@ -15,13 +15,13 @@ pub fn line_col(src: &str, offset: usize) -> (usize, usize) {
 }
 
 /// Reads `path` as UTF-8 text.
-pub fn read_text(path: &Path) -> Result<String> {
+pub(crate) fn read_text(path: &Path) -> Result<String> {
     std::fs::read_to_string(path).map_err(|e| Error::io(path, e))
 }
 
 /// Deserializes `src` (the contents of `path`) into `T`, mapping parse and schema errors to
 /// [`Error::Toml`] with the line and column of the fault.
-pub fn from_str<T: DeserializeOwned>(path: &Path, src: &str) -> Result<T> {
+pub(crate) fn from_str<T: DeserializeOwned>(path: &Path, src: &str) -> Result<T> {
     toml::from_str(src).map_err(|e| {
         let (line, column) = e.span().map_or((0, 0), |s| line_col(src, s.start));
         Error::Toml {
@@ -35,7 +35,7 @@ pub fn from_str<T: DeserializeOwned>(path: &Path, src: &str) -> Result<T> {
 
 /// Best-effort 1-based line of the key that a dotted path (`control.rate_hz`, `rotor[1].c_f`)
 /// ends with. Returns `None` when the key is not written in the file (a default was used).
-pub fn locate(src: &str, dotted: &str) -> Option<usize> {
+pub(crate) fn locate(src: &str, dotted: &str) -> Option<usize> {
     use toml::de::{DeTable, DeValue};
     let root = DeTable::parse(src).ok()?;
     let mut table: &DeTable = root.get_ref();

@@ -17,7 +17,6 @@
 use super::coil::{Axis, Coil, MutualTable};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Version of the tables' integration and file layout.
@@ -36,19 +35,11 @@ pub enum TableSource {
     Memory,
 }
 
-/// Tables integrated by this process (for tests and reports).
-static BUILT: AtomicUsize = AtomicUsize::new(0);
-
 type Cell = Arc<OnceLock<(Arc<MutualTable>, TableSource)>>;
 
 fn memory() -> &'static Mutex<HashMap<u64, Cell>> {
     static M: OnceLock<Mutex<HashMap<u64, Cell>>> = OnceLock::new();
     M.get_or_init(Default::default)
-}
-
-/// Tables this process has integrated so far.
-pub fn tables_built() -> usize {
-    BUILT.load(Ordering::SeqCst)
 }
 
 /// The cache folder, or `None` when the disk cache is off.
@@ -80,7 +71,7 @@ fn push_axes(bytes: &mut Vec<u8>, axes: &[Axis; 3]) {
 }
 
 /// The key of the table between `tx` and `rx` over `axes` (gap, offset, tilt).
-pub fn table_key(tx: &Coil, rx: &Coil, axes: &[Axis; 3]) -> u64 {
+pub(crate) fn table_key(tx: &Coil, rx: &Coil, axes: &[Axis; 3]) -> u64 {
     let mut bytes = Vec::with_capacity(256);
     bytes.extend_from_slice(&TABLE_VERSION.to_le_bytes());
     for coil in [tx, rx] {
@@ -184,7 +175,6 @@ pub fn table(tx: &Coil, rx: &Coil, axes: [Axis; 3]) -> (Arc<MutualTable>, TableS
             return (Arc::new(t), TableSource::Disk);
         }
         let t = MutualTable::build(tx, rx, axes[0], axes[1], axes[2]);
-        BUILT.fetch_add(1, Ordering::SeqCst);
         if let Some(d) = &dir {
             store(d, key, &t);
         }

@@ -412,7 +412,7 @@ impl RegulatedChain {
     }
 
     /// Each pad's state after the last evaluation.
-    pub fn pad_states(&self) -> &[PadState] {
+    pub(crate) fn pad_states(&self) -> &[PadState] {
         &self.states
     }
 

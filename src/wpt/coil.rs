@@ -20,7 +20,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 
 /// Quadrature points per turn of the fast path.
-pub const FAST_POINTS: usize = 32;
+pub(crate) const FAST_POINTS: usize = 32;
 /// Segments per circular turn of the polylines (geometry and the Neumann path).
 pub const POLYLINE_SEGMENTS: usize = 128;
 
@@ -152,7 +152,7 @@ impl Coil {
     /// Loads a coil file once per process: a file read again with the same text gives the same
     /// coil (its windings' polyline and inductances are not built again — a batch of
     /// simulations rebuilt for every episode would otherwise spend most of its set-up there).
-    pub fn load_shared(path: &Path) -> Result<std::sync::Arc<Self>> {
+    pub(crate) fn load_shared(path: &Path) -> Result<std::sync::Arc<Self>> {
         use std::collections::HashMap;
         use std::sync::{Arc, Mutex, OnceLock};
         type Cache = Mutex<HashMap<std::path::PathBuf, (String, Arc<Coil>)>>;
@@ -307,7 +307,7 @@ impl Coil {
     }
 
     /// Largest extent of the windings from the axis, m.
-    pub fn outer_radius_m(&self) -> f64 {
+    pub(crate) fn outer_radius_m(&self) -> f64 {
         self.turns
             .iter()
             .map(|t| match *t {
@@ -354,7 +354,7 @@ fn parry_polyline(turns: &[Turn]) -> rapier3d::parry::shape::Polyline {
 /// Self-inductance of a turn alone, H: the round-wire loop formula for circles; for rectangles
 /// the high-frequency Grover formula of a rectangle of round wire,
 /// `μ0/π·(h·ln(2h/r) + w·ln(2w/r) − 2(h + w) + 2√(h² + w²) − h·asinh(h/w) − w·asinh(w/h))`.
-pub fn turn_self_inductance(t: &Turn, r_w: f64) -> f64 {
+pub(crate) fn turn_self_inductance(t: &Turn, r_w: f64) -> f64 {
     match *t {
         Turn::Circle { radius_m, .. } => loop_self_inductance(radius_m, r_w),
         Turn::Rect {
@@ -370,7 +370,7 @@ pub fn turn_self_inductance(t: &Turn, r_w: f64) -> f64 {
 }
 
 /// `L = Σ L_i + Σ_{i≠j} M_ij` over the turns.
-pub fn self_inductance(turns: &[Turn], r_w: f64) -> f64 {
+pub(crate) fn self_inductance(turns: &[Turn], r_w: f64) -> f64 {
     let mut l: f64 = turns.iter().map(|t| turn_self_inductance(t, r_w)).sum();
     for i in 0..turns.len() {
         for j in (i + 1)..turns.len() {
@@ -381,7 +381,7 @@ pub fn self_inductance(turns: &[Turn], r_w: f64) -> f64 {
 }
 
 /// Mutual inductance of turn `b` (pose `pose` in turn `a`'s coil frame) and turn `a`, H.
-pub fn turn_mutual(a: &Turn, b: &Turn, pose: &Isometry3<f64>) -> f64 {
+pub(crate) fn turn_mutual(a: &Turn, b: &Turn, pose: &Isometry3<f64>) -> f64 {
     match (*a, *b) {
         (
             Turn::Circle {
@@ -473,10 +473,10 @@ pub struct Axis {
 }
 
 /// Most turns a coil may have (radial × axial).
-pub const MAX_TURNS: u64 = 1000;
+pub(crate) const MAX_TURNS: u64 = 1000;
 
 /// Most entries a pose table may have (≈ 30 s of both cores to build at ≈ 100 µs each).
-pub const MAX_TABLE_ENTRIES: usize = 500_000;
+pub(crate) const MAX_TABLE_ENTRIES: usize = 500_000;
 
 impl Axis {
     /// Points on the axis.
@@ -568,7 +568,12 @@ impl MutualTable {
 
     /// A table from its values (gap-major, then offset, then tilt), or `None` when their
     /// number does not match the axes.
-    pub fn from_values(gap: Axis, offset: Axis, tilt: Axis, values: Vec<f64>) -> Option<Self> {
+    pub(crate) fn from_values(
+        gap: Axis,
+        offset: Axis,
+        tilt: Axis,
+        values: Vec<f64>,
+    ) -> Option<Self> {
         (values.len() == gap.len() * offset.len() * tilt.len()).then_some(Self {
             gap,
             offset,
@@ -595,7 +600,7 @@ impl MutualTable {
 
 impl Axis {
     /// Checks the axis; the message says why not.
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    pub(crate) fn validate(&self) -> std::result::Result<(), String> {
         if !(self.start.is_finite() && self.end.is_finite() && self.step.is_finite()) {
             return Err("must be finite".into());
         }

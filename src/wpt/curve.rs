@@ -37,7 +37,7 @@ pub struct CouplingPoint {
 
 /// How the transmitter is driven and the receiver loaded.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum CurveDrive {
+pub(crate) enum CurveDrive {
     /// The regulated chain: the pad's inverter, the receiver's charger, the detection threshold
     /// `k_on`, and the battery it charges (a pack at its nominal 3.7 V a cell when `None`).
     Regulated {
@@ -62,7 +62,7 @@ pub enum CurveDrive {
 
 /// The curve of transmitter `tx` and receiver `rx` at each of `gaps_m`, at lateral offset
 /// `offset_m` along the transmitter's x axis and receiver tilt `tilt_rad` about its y axis.
-pub fn coil_curve(
+pub(crate) fn coil_curve(
     tx: &Coil,
     rx: &Coil,
     drive: CurveDrive,

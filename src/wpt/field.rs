@@ -19,13 +19,13 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 /// Grid spacing, m.
-pub const STEP_M: f64 = 0.003;
+pub(crate) const STEP_M: f64 = 0.003;
 /// Lowest height above the transmitter's plane in the grid, m (the windings' field is singular
 /// at the wire; 2 cm is well clear of the paper's 4-layer, 13 mm-thick transmitter).
-pub const Z_MIN_M: f64 = 0.02;
+pub(crate) const Z_MIN_M: f64 = 0.02;
 /// Points on each receiver turn (the trapezoidal rule on a closed curve converges
 /// geometrically; the exact path uses as many).
-pub const POINTS_PER_TURN: usize = super::coil::FAST_POINTS;
+pub(crate) const POINTS_PER_TURN: usize = super::coil::FAST_POINTS;
 
 /// `A_φ/I` of a transmitter on a (ρ, z) grid, T·m/A.
 #[derive(Debug)]

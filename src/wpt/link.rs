@@ -352,7 +352,7 @@ pub struct LinkSample {
 
 impl LinkSample {
     /// What this evaluation delivers to the vehicle's pack.
-    pub fn charge_input(&self) -> crate::power::onboard::ChargeInput {
+    pub(crate) fn charge_input(&self) -> crate::power::onboard::ChargeInput {
         crate::power::onboard::ChargeInput {
             received_w: self.power.load_w,
             charge_current_a: self.chain.map_or(0.0, |c| c.i_charge_a),
@@ -609,7 +609,7 @@ pub struct Receiver {
 impl Receiver {
     /// M between `pad` (the `i`-th) and the receiver at `world_from_receiver`, the gap, and
     /// whether the exact integral was needed.
-    pub fn pad_mutual(
+    pub(crate) fn pad_mutual(
         &self,
         i: usize,
         pad: &Pad,

@@ -8,6 +8,6 @@ pub mod circuit;
 pub mod coil;
 pub mod curve;
 pub mod field;
-pub mod inductance;
+pub(crate) mod inductance;
 pub mod link;
 pub mod map;

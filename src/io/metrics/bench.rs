@@ -49,7 +49,7 @@ pub struct BenchMetrics {
 
 /// Running sums of a bench's metrics.
 #[derive(Debug, Clone)]
-pub struct BenchAccumulator {
+pub(crate) struct BenchAccumulator {
     windows: Vec<[f64; 2]>,
     z: ErrStats,
     pitch: ErrStats,
@@ -65,7 +65,7 @@ pub struct BenchAccumulator {
 
 impl BenchAccumulator {
     /// For `rotors` rotors and the given windows.
-    pub fn new(windows: &[[f64; 2]], rotors: usize) -> Self {
+    pub(crate) fn new(windows: &[[f64; 2]], rotors: usize) -> Self {
         Self {
             windows: windows.to_vec(),
             z: ErrStats::default(),
@@ -82,7 +82,7 @@ impl BenchAccumulator {
     }
 
     /// Folds in one sample.
-    pub fn add(&mut self, s: &BenchSample) {
+    pub(crate) fn add(&mut self, s: &BenchSample) {
         self.z_final_m = s.z_m;
         if !s.z_m.is_finite() || !s.pitch_rad.is_finite() {
             self.nonfinite = true;
@@ -124,7 +124,7 @@ impl BenchAccumulator {
     }
 
     /// The metrics so far.
-    pub fn finish(&self) -> BenchMetrics {
+    pub(crate) fn finish(&self) -> BenchMetrics {
         let mut per_rotor = BTreeMap::new();
         for (i, ws) in self.current.iter().enumerate() {
             let means: Vec<Option<f64>> = ws

@@ -48,7 +48,7 @@ impl VehicleMetrics {
     }
 
     /// Energy the pads' sources gave this vehicle's receiver over the run, J.
-    pub fn energy_input_total_j(&self) -> Option<f64> {
+    pub(crate) fn energy_input_total_j(&self) -> Option<f64> {
         match self {
             VehicleMetrics::Bench(b) => b.link.map(|l| l.energy_input_total_j),
             VehicleMetrics::Multirotor(m) => m.link.map(|l| l.energy_input_total_j),
@@ -70,7 +70,11 @@ impl VehicleMetrics {
 
     /// Writes it as JSON with `final_state`: the vehicle's last sample keyed like its
     /// `timeseries.csv` columns, at full precision (a non-finite value as `null`).
-    pub fn write_with_final_state(&self, path: &Path, final_state: &[(String, f64)]) -> Result<()> {
+    pub(crate) fn write_with_final_state(
+        &self,
+        path: &Path,
+        final_state: &[(String, f64)],
+    ) -> Result<()> {
         let mut value = serde_json::to_value(self)
             .map_err(|e| Error::invalid(path, "metrics", e.to_string()))?;
         if let Some(map) = value.as_object_mut() {

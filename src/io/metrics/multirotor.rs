@@ -115,7 +115,7 @@ pub const NEES_95_9: [f64; 2] = [2.700, 19.023];
 
 /// What the lap metrics need to know about the flight.
 #[derive(Debug, Clone)]
-pub struct LapConfig {
+pub(crate) struct LapConfig {
     /// `(start, end)` of each lap, s.
     pub lap_times_s: Vec<(f64, f64)>,
     /// Usable capacity `K·C_0`, Ah (none without a battery).
@@ -198,7 +198,7 @@ pub struct LapMetrics {
 
 /// Running sums of a multirotor's metrics.
 #[derive(Debug, Clone)]
-pub struct MultirotorAccumulator {
+pub(crate) struct MultirotorAccumulator {
     windows: Vec<[f64; 2]>,
     laps_cfg: Option<LapConfig>,
     laps: Vec<LapAcc>,
@@ -218,7 +218,7 @@ pub struct MultirotorAccumulator {
 
 impl MultirotorAccumulator {
     /// Over `windows` (the whole run when empty), with laps when `laps` is given.
-    pub fn new(windows: &[[f64; 2]], laps: Option<LapConfig>) -> Self {
+    pub(crate) fn new(windows: &[[f64; 2]], laps: Option<LapConfig>) -> Self {
         let n = laps.as_ref().map_or(0, |c| c.lap_times_s.len());
         Self {
             windows: windows.to_vec(),
@@ -246,7 +246,7 @@ impl MultirotorAccumulator {
     }
 
     /// Folds in one sample.
-    pub fn add(&mut self, s: &MultirotorSample, has_battery: bool) {
+    pub(crate) fn add(&mut self, s: &MultirotorSample, has_battery: bool) {
         let dt = if self.last_t.is_finite() {
             s.t_s - self.last_t
         } else {
@@ -408,7 +408,7 @@ impl MultirotorAccumulator {
     }
 
     /// The metrics so far.
-    pub fn finish(&self) -> MultirotorMetrics {
+    pub(crate) fn finish(&self) -> MultirotorMetrics {
         let (laps, with, without) = self.finish_laps();
         let positive = laps
             .iter()

@@ -14,12 +14,10 @@
 pub mod plan;
 pub mod table;
 
-pub use plan::{
-    Case, Group, Range, Sampling, SetSpec, Shard, cases, latin_hypercube, parse_group, parse_set,
-};
+pub use plan::{Case, Group, Range, Sampling, SetSpec, Shard, cases, parse_group, parse_set};
+pub(crate) use table::manifest_path;
 pub use table::{
-    Manifest, MergeReport, SweepRow, TIMING_COLUMNS, csv_path, manifest_path, merge, read_csv,
-    write_csv,
+    Manifest, MergeReport, SweepRow, TIMING_COLUMNS, csv_path, merge, read_csv, write_csv,
 };
 
 use crate::config::world::World;

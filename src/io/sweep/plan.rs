@@ -209,7 +209,7 @@ fn below(rng: &mut impl RngCore, n: usize) -> usize {
 }
 
 /// `sm.samples` points over `ranges`, one per stratum of each range.
-pub fn latin_hypercube(ranges: &[&Range], sm: Sampling) -> Group {
+pub(crate) fn latin_hypercube(ranges: &[&Range], sm: Sampling) -> Group {
     let n = sm.samples;
     let mut rng = noise_stream(sm.seed, "sweep", "latin-hypercube");
     let mut values = vec![Vec::with_capacity(ranges.len()); n];

@@ -46,7 +46,7 @@ pub fn csv_path(dir: &Path) -> PathBuf {
 }
 
 /// `DIR/sweep.json`.
-pub fn manifest_path(dir: &Path) -> PathBuf {
+pub(crate) fn manifest_path(dir: &Path) -> PathBuf {
     dir.join("sweep.json")
 }
 

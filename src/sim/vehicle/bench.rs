@@ -201,7 +201,7 @@ impl Bench {
     }
 
     /// Whether the current-based estimator runs.
-    pub fn estimator_enabled(&self) -> bool {
+    pub(crate) fn estimator_enabled(&self) -> bool {
         self.estimator.is_some()
     }
 

@@ -326,7 +326,7 @@ impl Multirotor {
     }
 
     /// Whether the current-based estimator runs.
-    pub fn estimator_enabled(&self) -> bool {
+    pub(crate) fn estimator_enabled(&self) -> bool {
         self.estimator.is_some()
     }
 
