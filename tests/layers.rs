@@ -48,6 +48,13 @@ const LAYERS: &[(&str, &[&str])] = &[
             "drive", "util", "error",
         ],
     ),
+    (
+        "prelude",
+        &[
+            "batch", "io", "sim", "config", "wpt", "estimate", "sensors", "power", "control",
+            "aero", "drive", "util", "error",
+        ],
+    ),
 ];
 
 fn src() -> PathBuf {
