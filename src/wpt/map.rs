@@ -68,6 +68,8 @@ mod tests {
     use super::*;
 
     #[test]
+    // Some 3e8 filament pairs: minutes unoptimised, a second in release (where CI runs it).
+    #[cfg_attr(debug_assertions, ignore = "slow unoptimised: run with --release")]
     fn coupling_map_matches_maxwell_at_the_centre_and_neumann_off_it() {
         use crate::wpt::coil::Turn;
         use crate::wpt::inductance::{circle_polyline, maxwell_coaxial, neumann_polylines};
