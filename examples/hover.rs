@@ -26,10 +26,10 @@ fn main() -> Result<(), dronecoil::Error> {
         println!(
             "{:6.2} {:8.4} {:10.3} {:11.3} {:10.1} {:8.3} ({:.3})",
             s.t_s,
-            s.position_m[2],
-            s.rpy_rad[0] * 1e3,
-            s.rpy_rad[1] * 1e3,
-            s.power_draw_w,
+            s.truth.position_m[2],
+            s.truth.rpy_rad[0] * 1e3,
+            s.truth.rpy_rad[1] * 1e3,
+            s.energy.power_draw_w,
             s.rotors[0].current_a,
             s.rotors[0].current_meas_a
         );

@@ -61,15 +61,18 @@ fn main() -> Result<(), dronecoil::Error> {
         // the ground effect's extra thrust near the pad; descend gently.
         let z_ref = target_z.max(0.6 - 0.1 * s.t_s);
         let (wz, wa) = (3.0, 15.0);
-        let e = z_ref - s.position_m[2];
+        let e = z_ref - s.truth.position_m[2];
         integral += e * 1e-3;
-        let thrust =
-            m * (g + 3.0 * wz * wz * e - 3.0 * wz * s.velocity_m_s[2] + wz * wz * wz * integral);
+        let thrust = m
+            * (g + 3.0 * wz * wz * e - 3.0 * wz * s.truth.velocity_m_s[2]
+                + wz * wz * wz * integral);
         // Roll and pitch to zero; position held by leaning (a small outer loop).
-        let roll_ref = 0.2 * s.position_m[1] + 0.3 * s.velocity_m_s[1];
-        let pitch_ref = -0.2 * s.position_m[0] - 0.3 * s.velocity_m_s[0];
-        let tx = j * (wa * wa * (roll_ref - s.rpy_rad[0]) - 2.0 * wa * s.rates_rad_s[0]);
-        let ty = j * (wa * wa * (pitch_ref - s.rpy_rad[1]) - 2.0 * wa * s.rates_rad_s[1]);
+        let roll_ref = 0.2 * s.truth.position_m[1] + 0.3 * s.truth.velocity_m_s[1];
+        let pitch_ref = -0.2 * s.truth.position_m[0] - 0.3 * s.truth.velocity_m_s[0];
+        let tx =
+            j * (wa * wa * (roll_ref - s.truth.rpy_rad[0]) - 2.0 * wa * s.truth.rates_rad_s[0]);
+        let ty =
+            j * (wa * wa * (pitch_ref - s.truth.rpy_rad[1]) - 2.0 * wa * s.truth.rates_rad_s[1]);
         // Mix to rotors at (±a, ±a): 1 (+,+), 2 (−,+), 3 (−,−), 4 (+,−); yaw left to drift.
         let f = [
             thrust / 4.0 + tx / (4.0 * a) - ty / (4.0 * a),
@@ -86,7 +89,7 @@ fn main() -> Result<(), dronecoil::Error> {
             let (gap_m, k, p_w, mode) = q_link(&sim, id);
             println!(
                 "{:6.2} {:8.4} {:8.4} {:7.4} {:9.1}  {mode}",
-                s.t_s, s.position_m[2], gap_m, k, p_w
+                s.t_s, s.truth.position_m[2], gap_m, k, p_w
             );
         }
     }

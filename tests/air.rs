@@ -118,7 +118,7 @@ fn a_quadrotor_in_a_steady_wind_settles_at_the_force_balance_tilt() {
     while sim.time_s() < 30.0 {
         sim.step().expect("steps");
         if sim.time_s() > 20.0 {
-            pitch_sum += common::multirotor_by_id(&sim, quad).rpy_rad[1];
+            pitch_sum += common::multirotor_by_id(&sim, quad).truth.rpy_rad[1];
             count += 1.0;
         }
     }
@@ -194,14 +194,14 @@ fn a_quadrotor_below_another_flies_in_its_wake_and_works_harder() {
             sim.step().expect("steps");
             if sim.time_s() > 5.0 {
                 let s = common::multirotor_by_id(&sim, low);
-                wake += s.downwash_m_s;
+                wake += s.air.downwash_m_s;
                 omega += s.rotors.iter().map(|r| r.omega_rad_s).sum::<f64>() / 4.0;
                 k += 1.0;
             }
         }
         let low = common::multirotor(&sim, "low");
         assert!(
-            (low.position_m[2] - (10.0 - dz)).abs() < 0.05,
+            (low.truth.position_m[2] - (10.0 - dz)).abs() < 0.05,
             "it holds its height"
         );
         (

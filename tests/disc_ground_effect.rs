@@ -50,7 +50,7 @@ waypoints = [
         x.push(r.hub_world_m[0]);
         f.push(r.ge_factor);
         if let Some(n) = s.nav {
-            range.push((s.position_m[0], n.range_valid));
+            range.push((s.truth.position_m[0], n.range_valid));
         }
     }
     (x, f, range)

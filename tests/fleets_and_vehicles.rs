@@ -57,7 +57,7 @@ fn a_vehicle_flies_the_same_whatever_else_is_in_the_world() {
                 common::multirotor_by_id(&three, in_three),
             );
             for k in 0..3 {
-                worst = worst.max((a.position_m[k] - b.position_m[k]).abs());
+                worst = worst.max((a.truth.position_m[k] - b.truth.position_m[k]).abs());
             }
         }
     }
@@ -71,7 +71,7 @@ fn a_vehicle_flies_the_same_whatever_else_is_in_the_world() {
         assert!(a.rotors[0].current_meas_a != a.rotors[0].current_a);
         // …and the same noise reaches the same vehicle in both worlds.
         assert_eq!(a.rotors[0].current_meas_a, b.rotors[0].current_meas_a);
-        let (ea, eb) = (a.power_draw_w, b.power_draw_w);
+        let (ea, eb) = (a.energy.power_draw_w, b.energy.power_draw_w);
         assert!((ea / eb - 1.0).abs() < 1e-6, "{name}: {ea} W vs {eb} W");
     }
     // quad1 and quad2 have streams of their own.
@@ -137,7 +137,7 @@ fn the_hexarotor_hovers_on_paper_001s_predicted_power() {
         if sim.time_s() > 6.0 {
             let s = common::multirotor_by_id(&sim, hex);
             assert!(s.rotors.iter().all(|r| r.ge_factor < 1.0001));
-            sum += s.power_draw_w;
+            sum += s.energy.power_draw_w;
             n += 1;
         }
     }
@@ -247,9 +247,9 @@ fn landing_on_a_pad_is_a_contact_not_a_divergence() {
     let s = common::multirotor(&sim, "quad");
     // It rests on the slab: the collision box's bottom (1.5 cm under the origin) on its top.
     assert!(
-        (s.position_m[2] - 0.045).abs() < 0.01,
+        (s.truth.position_m[2] - 0.045).abs() < 0.01,
         "resting at z = {}",
-        s.position_m[2]
+        s.truth.position_m[2]
     );
     let c = sim.contacts();
     assert!(

@@ -132,3 +132,72 @@ fn fields_left_out_take_their_kinds_defaults_and_given_ones_are_kept() {
     assert_eq!(m.gains.attitude_pole_rad_s, 15.0);
     assert_eq!(m.gains.max_tilt_rad, 0.35);
 }
+
+#[test]
+fn an_estimator_over_rotors_without_he_models_is_refused_at_load() {
+    // A copy of the quadrotor whose rotors have Cheeseman–Bennett's model, which the
+    // current-based estimator cannot invert.
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let models = common::root().join("models");
+    let own = dir.path().join("models");
+    std::fs::create_dir_all(&own).expect("models folder");
+    std::fs::copy(models.join("quadrotor.urdf"), own.join("quadrotor.urdf")).expect("urdf");
+    let sidecar = std::fs::read_to_string(models.join("quadrotor.toml")).expect("sidecar");
+    let cheeseman = without_he(&sidecar);
+    assert_ne!(cheeseman, sidecar, "the sidecar names He's model");
+    std::fs::write(own.join("quadrotor.toml"), cheeseman).expect("sidecar copy");
+    copy_dir(&models.join("meshes"), &own.join("meshes"));
+    std::fs::create_dir_all(dir.path().join("worlds")).expect("worlds folder");
+    let world = dir.path().join("worlds").join("no_he.toml");
+    let src = format!(
+        "{QUAD}[vehicle.start]\nposition_m = [0.0, 0.0, 1.0]\n[vehicle.estimator]\nenabled = true\n"
+    );
+    match World::from_source(&world, &src) {
+        Err(Error::Invalid {
+            line,
+            field,
+            message,
+            ..
+        }) => {
+            assert!(
+                field != "vehicle.quad.model",
+                "the model failed to load: {message}"
+            );
+            assert_eq!(field, "vehicle.quad.estimator.enabled");
+            assert_eq!(line, Some(line_of(&src, "enabled")));
+        }
+        Err(e) => panic!("refused, but not as an invalid field: {e}"),
+        Ok(_) => panic!("an estimator with nothing to invert was accepted"),
+    }
+    // The same rotors with He's model from the world are accepted.
+    let ok = format!(
+        "{src}[vehicle.aero.ground_effect]\n{}\n",
+        ["rotor1", "rotor2", "rotor3", "rotor4"]
+            .map(|r| format!("{r} = {{ model = \"he\", ca = 1.2, cb = 3.0 }}"))
+            .join("\n")
+    );
+    if let Err(e) = World::from_source(&world, &ok) {
+        panic!("He's model from the world is enough: {e}");
+    }
+}
+
+/// The sidecar with every `model = "he", ca = …, cb = …` replaced by Cheeseman–Bennett's.
+fn without_he(sidecar: &str) -> String {
+    sidecar
+        .lines()
+        .map(|l| match l.find("{ model = \"he\"") {
+            Some(i) => format!("{}{{ model = \"cheeseman_bennett\" }}", &l[..i]),
+            None => l.to_string(),
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).expect("folder");
+    for e in std::fs::read_dir(from).expect("listing").flatten() {
+        if e.path().is_file() {
+            std::fs::copy(e.path(), to.join(e.file_name())).expect("copy");
+        }
+    }
+}

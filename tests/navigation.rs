@@ -84,9 +84,9 @@ fn height_error_in_ge(currents: bool) -> f64 {
     while sim.time_s() < 20.0 {
         sim.step().expect("steps");
         let s = common::multirotor_by_id(&sim, quad);
-        if sim.time_s() > 5.0 && s.in_ge {
+        if sim.time_s() > 5.0 && s.truth.in_ge {
             let nav = s.nav.expect("navigation");
-            sq += (nav.ekf_position_m[2] - s.position_m[2]).powi(2);
+            sq += (nav.ekf_position_m[2] - s.truth.position_m[2]).powi(2);
             n += 1.0;
         }
     }
@@ -186,7 +186,7 @@ fn a_current_sensor_dropout_is_flagged_and_gives_no_nan() {
     );
     let s = common::multirotor(&sim, "quad");
     assert!(
-        (s.position_m[2] - 0.17).abs() < 0.05,
+        (s.truth.position_m[2] - 0.17).abs() < 0.05,
         "it still holds its height"
     );
 }
@@ -239,8 +239,8 @@ fn during_a_gnss_outage_the_filter_knows_it_drifts_and_takes_the_fixes_back() {
         }
         if t > 20.0 {
             assert!(!nav.gnss_outage);
-            let e = (nav.ekf_position_m[0] - s.position_m[0])
-                .hypot(nav.ekf_position_m[1] - s.position_m[1]);
+            let e = (nav.ekf_position_m[0] - s.truth.position_m[0])
+                .hypot(nav.ekf_position_m[1] - s.truth.position_m[1]);
             err_after = err_after.max(e);
         }
     }

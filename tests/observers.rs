@@ -27,7 +27,7 @@ impl Observer for Watch {
         self.clock_off_s = self
             .clock_off_s
             .max((sim.time_s() - step as f64 * sim.dt_s()).abs());
-        self.z_max_m = self.z_max_m.max(common::bench(sim).z_m);
+        self.z_max_m = self.z_max_m.max(common::bench(sim).truth.z_m);
         Ok(())
     }
 

@@ -65,8 +65,8 @@ fn bench_follows_eq17_under_constant_thrust() {
         sim.step().unwrap();
         let s = common::bench_by_id(&sim, bench);
         let r = reference[k * 10];
-        worst_z = worst_z.max((s.z_m - r[0]).abs());
-        worst_th = worst_th.max((s.pitch_rad - r[2]).abs());
+        worst_z = worst_z.max((s.truth.z_m - r[0]).abs());
+        worst_th = worst_th.max((s.truth.pitch_rad - r[2]).abs());
     }
     let end = reference[n * 10];
     assert!(

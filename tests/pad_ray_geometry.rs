@@ -30,7 +30,7 @@ fn pad_under_one_rotor_changes_that_rotor_alone() {
         assert!(d1.abs() < 1e-6, "rotor 1 changed by {d1}");
         assert!((sa.rotors[0].height_m - 0.3).abs() < 1e-3);
         // The midpoint is over the floor: z is unchanged.
-        assert!((sa.z_m - sb.z_m).abs() < 1e-6);
+        assert!((sa.truth.z_m - sb.truth.z_m).abs() < 1e-6);
         a.step().unwrap();
         b.step().unwrap();
     }

@@ -49,7 +49,7 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
                 s.rotors.iter().all(|r| r.ge_factor < 1.0001),
                 "out of ground effect"
             );
-            sum += s.power_draw_w;
+            sum += s.energy.power_draw_w;
             n += 1;
         }
     }

@@ -57,10 +57,10 @@ pub fn state_dict<'py>(
     d.set_item("quaternion_xyzw", arr(&q))?;
     if let Some(m) = v.as_multirotor() {
         let s = m.sample();
-        d.set_item("velocity_m_s", arr(&s.velocity_m_s))?;
-        d.set_item("rates_rad_s", arr(&s.rates_rad_s))?;
-        d.set_item("rpy_rad", arr(&s.rpy_rad))?;
-        d.set_item("position_ref_m", arr(&s.position_ref_m))?;
+        d.set_item("velocity_m_s", arr(&s.truth.velocity_m_s))?;
+        d.set_item("rates_rad_s", arr(&s.truth.rates_rad_s))?;
+        d.set_item("rpy_rad", arr(&s.truth.rpy_rad))?;
+        d.set_item("position_ref_m", arr(&s.reference.position_m))?;
     }
     let rotors = v.rotors();
     let col = |f: fn(&dronecoil::sim::RotorSample) -> f64| {
@@ -206,8 +206,8 @@ impl PySimulation {
             }
             let s = m.sample();
             let sp = MultirotorSetpoint {
-                position_m: position_m.unwrap_or(s.position_ref_m),
-                yaw_rad: yaw_rad.unwrap_or(s.yaw_ref_rad),
+                position_m: position_m.unwrap_or(s.reference.position_m),
+                yaw_rad: yaw_rad.unwrap_or(s.reference.yaw_rad),
             };
             self.sim
                 .set_multirotor_setpoint(name, sp)
@@ -220,8 +220,8 @@ impl PySimulation {
             }
             let s = b.sample();
             let sp = BenchSetpoint {
-                z_m: z_m.unwrap_or(s.z_ref_m),
-                pitch_rad: pitch_rad.unwrap_or(s.pitch_ref_rad),
+                z_m: z_m.unwrap_or(s.reference.z_m),
+                pitch_rad: pitch_rad.unwrap_or(s.reference.pitch_rad),
             };
             self.sim
                 .set_bench_setpoint(name, sp)

@@ -11,7 +11,7 @@
 //!
 //! The wake is taken straight down along gravity from the upper vehicle's centre (a tilted
 //! vehicle's or a wind-blown wake's deflection is not modelled) and is felt only within
-//! [`MAX_DROP_M`] below it and 3b of its axis. The lower vehicle feels the wake's velocity at
+//! `MAX_DROP_M` below it and 3b of its axis. The lower vehicle feels the wake's velocity at
 //! its centre as part of the air it flies in, so its rotors lose thrust through their axial
 //! inflow and its body through drag (`crate::aero::drag`).
 

@@ -13,7 +13,7 @@
 //! Taylor's frozen-turbulence hypothesis: the field is carried past the vehicle at the speed
 //! `V` of the air relative to it. A hovering vehicle in a mean wind sees the field advected by
 //! that wind, so `V = |mean wind − vehicle velocity|`, which the sampler uses — floored at
-//! [`MIN_CONVECTION_M_S`], since at V → 0 (still air, or a vehicle drifting with the wind) the
+//! `MIN_CONVECTION_M_S`, since at V → 0 (still air, or a vehicle drifting with the wind) the
 //! filters' time constants diverge and the specification says nothing. Below 10 ft, where the
 //! specification also stops, σ and L are those of 10 ft (a drone over a pad flies at a few
 //! centimetres: its turbulence is that of the lowest height the model covers). Each vehicle has

@@ -117,7 +117,7 @@ impl Probe {
 /// A multirotor's velocity, m/s (a bench: zero).
 fn velocity_m_s(v: &Vehicle) -> [f64; 3] {
     v.as_multirotor()
-        .map_or([0.0; 3], |m| m.sample().velocity_m_s)
+        .map_or([0.0; 3], |m| m.sample().truth.velocity_m_s)
 }
 
 /// `body_from_world · v` for the unit quaternion `q = world_from_body = [x, y, z, w]`: the

@@ -1,5 +1,5 @@
 //! Validation of one `[[vehicle]]` entry's values on their own ([`vehicle`]) and of the rotor
-//! names it uses against its model ([`rotor_names`]). What belongs to which kind of vehicle is
+//! names it uses against its model ([`against_model`]). What belongs to which kind of vehicle is
 //! decided where the entry is resolved into a typed config ([`super::vehicle`]).
 
 use super::entry::{Feedback, VehicleSpec};
@@ -382,7 +382,12 @@ pub(super) fn vehicle(w: &WorldFacts, v: &VehicleSpec) -> Result<()> {
 
 /// Checks the rotor names an entry uses against its model's (the kind is checked where the
 /// entry is resolved, [`super::vehicle`]).
-pub(super) fn rotor_names(path: &Path, v: &VehicleSpec, m: &Model) -> Result<()> {
+pub(super) fn against_model(
+    path: &Path,
+    v: &VehicleSpec,
+    m: &Model,
+    invalid: &dyn Fn(&str, String) -> Error,
+) -> Result<()> {
     for f in &v.faults {
         if let Some(name) = f.kind.rotor()
             && !m.rotors.iter().any(|r| r.link == name)
@@ -403,6 +408,20 @@ pub(super) fn rotor_names(path: &Path, v: &VehicleSpec, m: &Model) -> Result<()>
                 name: name.clone(),
                 known: m.rotors.iter().map(|r| r.link.clone()).collect(),
             });
+        }
+    }
+    if v.estimator.enabled {
+        // The estimator inverts He's model: the world's model of a rotor, else the model file's.
+        let he = |g: &crate::aero::GroundEffect| matches!(g, crate::aero::GroundEffect::He { .. });
+        if let Some(r) = m
+            .rotors
+            .iter()
+            .find(|r| !he(&r.ground_effect) && !v.aero.ground_effect.get(&r.link).is_some_and(he))
+        {
+            return Err(invalid(
+                "estimator.enabled",
+                format!("rotor `{}` has no He model (Ca, Cb) to invert", r.link),
+            ));
         }
     }
     Ok(())

@@ -296,11 +296,11 @@ pub struct VehicleEntry {
 }
 
 impl VehicleEntry {
-    /// The seed and owner name of its random streams in `world`.
-    pub(crate) fn stream_key<'a>(&'a self, world: &World) -> (u64, &'a str) {
+    /// The seed and owner name of its random streams in a world seeded `world_seed`.
+    pub(crate) fn stream_key(&self, world_seed: u64) -> (u64, &str) {
         match &self.streams {
             Some((seed, owner)) => (*seed, owner.as_str()),
-            None => (world.spec.seed, self.name.as_str()),
+            None => (world_seed, self.name.as_str()),
         }
     }
 }
@@ -340,7 +340,7 @@ impl World {
     }
 
     /// Reads a world file, applies `key=value` overrides by dotted path (see
-    /// [`super::overrides`]), and validates it.
+    /// `super::overrides`), and validates it.
     pub fn load_with_overrides(path: &Path, overrides: &[(String, String)]) -> Result<Self> {
         let src = toml_util::read_text(path)?;
         Self::from_source_with_overrides(path, src, overrides)
@@ -444,7 +444,7 @@ impl World {
             .flat_map(|(i, &seed)| {
                 self.vehicles.iter().map(move |v| {
                     let mut e = v.clone();
-                    let (_, owner) = v.stream_key(self);
+                    let (_, owner) = v.stream_key(self.spec.seed);
                     e.streams = Some((seed, owner.to_string()));
                     e.name = format!("{}#{i}", v.name);
                     e.config.shift_m(offset(i));
@@ -614,7 +614,9 @@ impl World {
                     m
                 }
             };
-            super::validate::rotor_names(&self.path, v, &model)?;
+            super::validate::against_model(&self.path, v, &model, &|f, m| {
+                self.invalid_vehicle(i, f, m)
+            })?;
             let count = v.count.unwrap_or(1);
             let grid = v.grid.unwrap_or_else(|| Grid::default_for(count));
             for k in 1..=count {

@@ -4,7 +4,7 @@
 //! feed-forward, `a = a_ref + K_p·e + K_d·ė + K_i·∫e`, with all three poles at `−p`
 //! (`K_d = 3p`, `K_p = 3p²`, `K_i = p³`; `p_xy` horizontally, `p_z` vertically). The integral is
 //! clamped so that it never commands more than `integral_accel_limit_m_s2` (anti-windup), and
-//! the vertical demand is held within ±½ g ([`VERTICAL_ACCEL_LIMIT_G`]) so that a step in the
+//! the vertical demand is held within ±½ g (`VERTICAL_ACCEL_LIMIT_G`) so that a step in the
 //! reference does not take the attitude loop's thrust headroom.
 //! Gravity is fed forward: collective thrust `T = m·(g + a_z)/(cos φ·cos θ)`. Attitude
 //! references from the horizontal acceleration in the yaw frame, `θ_ref = a_x'/g`,

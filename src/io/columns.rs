@@ -6,6 +6,7 @@
 //! views, and the Python package's `state()` all come from these tables, so they cannot drift
 //! apart: adding a signal is one line here.
 
+use crate::sim::vehicle::EnergySample;
 use crate::sim::vehicle::nav::NavSample;
 use crate::sim::{BenchSample, MultirotorSample, RotorSample, SampleRef, Vehicle};
 use crate::wpt::charger::ChainSample;
@@ -67,7 +68,7 @@ pub struct Panel {
 macro_rules! panels {
     ($($name:ident = $key:literal, $title:literal, $section:ident;)*) => {
         $(
-            #[doc = concat!("Panel `", $key, "`: ", $title, ".")]
+            #[doc = concat!("Panel `", $key, "`, titled `", $title, "`.")]
             pub const $name: Panel = Panel { key: $key, title: $title, section: Section::$section };
         )*
         /// Every panel, in the order the blueprint lays them out within a section.
@@ -163,16 +164,20 @@ fn flag(b: bool) -> f64 {
 /// The bench's columns.
 pub const BENCH: &[Column<BenchSample>] = &[
     col!("t_s", Time, TIME, "s", "time", |s| s.t_s),
-    col!("z_m", Float, HEIGHT, "m", "z", |s| s.z_m),
-    col!("z_ref_m", Float, HEIGHT, "m", "z reference", |s| s.z_ref_m),
-    col!("pitch_rad", Float, PITCH, "rad", "pitch", |s| s.pitch_rad),
+    col!("z_m", Float, HEIGHT, "m", "z", |s| s.truth.z_m),
+    col!("z_ref_m", Float, HEIGHT, "m", "z reference", |s| s
+        .reference
+        .z_m),
+    col!("pitch_rad", Float, PITCH, "rad", "pitch", |s| s
+        .truth
+        .pitch_rad),
     col!(
         "pitch_ref_rad",
         Float,
         PITCH,
         "rad",
         "pitch reference",
-        |s| s.pitch_ref_rad
+        |s| s.reference.pitch_rad
     ),
     col!(
         "z_est_m",
@@ -180,7 +185,7 @@ pub const BENCH: &[Column<BenchSample>] = &[
         HEIGHT,
         "m",
         "z, current-based estimate",
-        |s| s.z_est_m
+        |s| s.estimate.z_m
     ),
     col!(
         "pitch_est_rad",
@@ -188,59 +193,78 @@ pub const BENCH: &[Column<BenchSample>] = &[
         PITCH,
         "rad",
         "pitch, current-based estimate",
-        |s| s.pitch_est_rad
+        |s| s.estimate.pitch_rad
     ),
-    col!("z_obs_m", Float, HEIGHT, "m", "z, observer", |s| s.z_obs_m),
+    col!("z_obs_m", Float, HEIGHT, "m", "z, observer", |s| s
+        .estimate
+        .z_obs_m),
     col!(
         "pitch_obs_rad",
         Float,
         PITCH,
         "rad",
         "pitch, observer",
-        |s| s.pitch_obs_rad
+        |s| s.estimate.pitch_obs_rad
     ),
 ];
 
 /// The multirotor's columns.
 pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
     col!("t_s", Time, TIME, "s", "time", |s| s.t_s),
-    col!("x_m", Float, POSITION, "m", "x", |s| s.position_m[0]),
-    col!("y_m", Float, POSITION, "m", "y", |s| s.position_m[1]),
-    col!("z_m", Float, POSITION, "m", "z", |s| s.position_m[2]),
+    col!("x_m", Float, POSITION, "m", "x", |s| s.truth.position_m[0]),
+    col!("y_m", Float, POSITION, "m", "y", |s| s.truth.position_m[1]),
+    col!("z_m", Float, POSITION, "m", "z", |s| s.truth.position_m[2]),
     col!("x_ref_m", Float, POSITION, "m", "x reference", |s| s
-        .position_ref_m[0]),
+        .reference
+        .position_m[0]),
     col!("y_ref_m", Float, POSITION, "m", "y reference", |s| s
-        .position_ref_m[1]),
+        .reference
+        .position_m[1]),
     col!("z_ref_m", Float, POSITION, "m", "z reference", |s| s
-        .position_ref_m[2]),
-    col!("vx_m_s", Float, VELOCITY, "m/s", "vx", |s| s.velocity_m_s
-        [0]),
-    col!("vy_m_s", Float, VELOCITY, "m/s", "vy", |s| s.velocity_m_s
-        [1]),
-    col!("vz_m_s", Float, VELOCITY, "m/s", "vz", |s| s.velocity_m_s
-        [2]),
-    col!("roll_rad", Float, ATTITUDE, "rad", "roll", |s| s.rpy_rad[0]),
-    col!("pitch_rad", Float, ATTITUDE, "rad", "pitch", |s| s.rpy_rad
-        [1]),
-    col!("yaw_rad", Float, ATTITUDE, "rad", "yaw", |s| s.rpy_rad[2]),
+        .reference
+        .position_m[2]),
+    col!("vx_m_s", Float, VELOCITY, "m/s", "vx", |s| s
+        .truth
+        .velocity_m_s[0]),
+    col!("vy_m_s", Float, VELOCITY, "m/s", "vy", |s| s
+        .truth
+        .velocity_m_s[1]),
+    col!("vz_m_s", Float, VELOCITY, "m/s", "vz", |s| s
+        .truth
+        .velocity_m_s[2]),
+    col!("roll_rad", Float, ATTITUDE, "rad", "roll", |s| s
+        .truth
+        .rpy_rad[0]),
+    col!("pitch_rad", Float, ATTITUDE, "rad", "pitch", |s| s
+        .truth
+        .rpy_rad[1]),
+    col!("yaw_rad", Float, ATTITUDE, "rad", "yaw", |s| s
+        .truth
+        .rpy_rad[2]),
     col!(
         "yaw_ref_rad",
         Float,
         ATTITUDE,
         "rad",
         "yaw reference",
-        |s| s.yaw_ref_rad
+        |s| s.reference.yaw_rad
     ),
-    col!("p_rad_s", Float, RATES, "rad/s", "p", |s| s.rates_rad_s[0]),
-    col!("q_rad_s", Float, RATES, "rad/s", "q", |s| s.rates_rad_s[1]),
-    col!("r_rad_s", Float, RATES, "rad/s", "r", |s| s.rates_rad_s[2]),
+    col!("p_rad_s", Float, RATES, "rad/s", "p", |s| s
+        .truth
+        .rates_rad_s[0]),
+    col!("q_rad_s", Float, RATES, "rad/s", "q", |s| s
+        .truth
+        .rates_rad_s[1]),
+    col!("r_rad_s", Float, RATES, "rad/s", "r", |s| s
+        .truth
+        .rates_rad_s[2]),
     col!(
         "height_m",
         Float,
         SURFACE,
         "m",
         "height above the surface",
-        |s| s.height_m
+        |s| s.truth.height_m
     ),
     col!(
         "z_plane_m",
@@ -248,7 +272,7 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         SURFACE,
         "m",
         "plane fit of the true rotor heights",
-        |s| s.z_plane_m
+        |s| s.truth.z_plane_m
     ),
     col!(
         "z_est_m",
@@ -256,7 +280,7 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         SURFACE,
         "m",
         "current-based estimate",
-        |s| s.z_est_m
+        |s| s.estimate.z_m
     ),
     col!(
         "roll_est_rad",
@@ -264,7 +288,7 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         ESTIMATED_TILT,
         "rad",
         "roll, current-based estimate",
-        |s| s.roll_est_rad
+        |s| s.estimate.roll_rad
     ),
     col!(
         "pitch_est_rad",
@@ -272,10 +296,10 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         ESTIMATED_TILT,
         "rad",
         "pitch, current-based estimate",
-        |s| s.pitch_est_rad
+        |s| s.estimate.pitch_rad
     ),
     col!("in_ge", Int, MODES, "", "in ground effect", |s| flag(
-        s.in_ge
+        s.truth.in_ge
     )),
     col!(
         "fb_estimate",
@@ -283,10 +307,11 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         MODES,
         "",
         "closed on the estimate",
-        |s| flag(s.fb_estimate)
+        |s| flag(s.estimate.fed_back)
     ),
-    col!("lap", Int, MODES, "", "lap", |s| f64::from(s.lap)),
+    col!("lap", Int, MODES, "", "lap", |s| f64::from(s.reference.lap)),
     col!("p_draw_w", Float, POWER, "W", "power drawn", |s| s
+        .energy
         .power_draw_w),
     col!(
         "battery_current_a",
@@ -294,7 +319,7 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         BATTERY_CURRENT,
         "A",
         "battery current",
-        |s| s.battery_current_a
+        |s| s.energy.battery_current_a
     ),
     col!(
         "discharged_ah",
@@ -302,29 +327,36 @@ pub const MULTIROTOR: &[Column<MultirotorSample>] = &[
         DISCHARGED,
         "Ah",
         "discharged",
-        |s| s.discharged_ah
+        |s| s.energy.discharged_ah
     ),
-    col!("soc", Float, SOC, "1", "state of charge", |s| s.soc),
+    col!("soc", Float, SOC, "1", "state of charge", |s| s.energy.soc),
     col!(
         "battery_v",
         Float,
         BATTERY_VOLTAGE,
         "V",
         "battery terminal voltage",
-        |s| s.battery_v
+        |s| s.energy.battery_v
     ),
-    col!("wind_x_m_s", Float, AIR, "m/s", "wind x", |s| s.wind_m_s[0]),
-    col!("wind_y_m_s", Float, AIR, "m/s", "wind y", |s| s.wind_m_s[1]),
-    col!("wind_z_m_s", Float, AIR, "m/s", "wind z", |s| s.wind_m_s[2]),
+    col!("wind_x_m_s", Float, AIR, "m/s", "wind x", |s| s
+        .air
+        .wind_m_s[0]),
+    col!("wind_y_m_s", Float, AIR, "m/s", "wind y", |s| s
+        .air
+        .wind_m_s[1]),
+    col!("wind_z_m_s", Float, AIR, "m/s", "wind z", |s| s
+        .air
+        .wind_m_s[2]),
     col!(
         "downwash_m_s",
         Float,
         AIR,
         "m/s",
         "downwash of vehicles above",
-        |s| s.downwash_m_s
+        |s| s.air.downwash_m_s
     ),
     col!("airspeed_m_s", Float, AIR, "m/s", "airspeed", |s| s
+        .air
         .airspeed_m_s),
 ];
 
@@ -529,7 +561,7 @@ pub const ROTOR: &[Column<RotorSample>] = &[
         ROTOR_SPEED,
         "rad/s",
         "speed command",
-        |r| r.omega_ref_rad_s
+        |r| r.command.omega_ref_rad_s
     ),
     col!("thrust_n", Float, ROTOR_THRUST, "N", "thrust", |r| r
         .thrust_n),
@@ -539,7 +571,7 @@ pub const ROTOR: &[Column<RotorSample>] = &[
         ROTOR_THRUST,
         "N",
         "thrust reference",
-        |r| r.thrust_ref_n
+        |r| r.command.thrust_ref_n
     ),
     col!(
         "ge_factor",
@@ -565,7 +597,7 @@ pub const ROTOR: &[Column<RotorSample>] = &[
         ROTOR_THRUST,
         "N",
         "thrust requested",
-        |r| r.thrust_req_n
+        |r| r.command.thrust_req_n
     ),
     col!(
         "current_ratio",
@@ -695,21 +727,26 @@ pub const CHAIN: &[Column<ChainSample>] = &[
         "into the battery",
         |c| c.p_battery_in_w
     ),
+];
+
+/// The pack the regulated chain charges, after the chain's columns (a vehicle's own block may
+/// hold these names already: a multirotor's `battery_v`).
+pub const PACK: &[Column<EnergySample>] = &[
     col!(
         "battery_soc",
         Float,
         SOC,
         "1",
-        "state of charge (charger's view)",
-        |c| c.battery_soc
+        "state of charge (the pack the charger fills)",
+        |e| e.soc
     ),
     col!(
         "battery_v",
         Float,
         CHARGER_VOLTAGE,
         "V",
-        "battery (charger's view)",
-        |c| c.battery_v
+        "battery (the pack the charger fills)",
+        |e| e.battery_v
     ),
 ];
 
@@ -750,6 +787,7 @@ pub struct Layout {
     link: bool,
     chain: bool,
     chain_keep: Vec<bool>,
+    pack_keep: Vec<bool>,
 }
 
 impl Layout {
@@ -767,6 +805,7 @@ impl Layout {
             link,
             chain,
             chain_keep: vec![false; CHAIN.len()],
+            pack_keep: vec![false; PACK.len()],
         };
         match vehicle.sample() {
             SampleRef::Bench(_) => BENCH
@@ -798,6 +837,13 @@ impl Layout {
             for (k, c) in CHAIN.iter().enumerate() {
                 let keep = !l.names.iter().any(|n| n == c.name);
                 l.chain_keep[k] = keep;
+                if keep {
+                    l.push(c, c.name.into(), c.label.into());
+                }
+            }
+            for (k, c) in PACK.iter().enumerate() {
+                let keep = !l.names.iter().any(|n| n == c.name);
+                l.pack_keep[k] = keep;
                 if keep {
                     l.push(c, c.name.into(), c.label.into());
                 }
@@ -872,6 +918,12 @@ impl Layout {
             for (col, keep) in CHAIN.iter().zip(&self.chain_keep) {
                 if *keep {
                     f((col.get)(&c));
+                }
+            }
+            let e = vehicle.energy();
+            for (col, keep) in PACK.iter().zip(&self.pack_keep) {
+                if *keep {
+                    f((col.get)(e));
                 }
             }
         }

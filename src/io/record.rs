@@ -701,12 +701,12 @@ fn log_vehicle(
     }
     if let Some(f) = &vr.fleet {
         let (z, soc) = match v.sample() {
-            SampleRef::Bench(s) => (s.z_m, None),
+            SampleRef::Bench(s) => (s.truth.z_m, None),
             SampleRef::Multirotor(s) => (
-                s.position_m[2],
+                s.truth.position_m[2],
                 v.as_multirotor()
                     .is_some_and(|q| q.battery().is_some())
-                    .then_some(s.soc),
+                    .then_some(s.energy.soc),
             ),
         };
         rec.log(format!("{f}/z_m"), &rerun::Scalars::single(z))?;
@@ -717,7 +717,7 @@ fn log_vehicle(
     if let SampleRef::Multirotor(s) = v.sample()
         && let Some(trail) = vr.trail.as_mut()
     {
-        let here = f3(s.position_m);
+        let here = f3(s.truth.position_m);
         let t = sim.time_s();
         if t >= trail.next_s {
             if trail.points.len() == trail_capacity() {

@@ -1,6 +1,6 @@
 //! What a vehicle measures: each rotor's current sensor and the navigation sensors (IMU,
-//! barometer, rangefinder, GNSS), each with its seeded noise stream ([`crate::util::rng`]), its
-//! rate and its latency ([`delay`]).
+//! barometer, rangefinder, GNSS), each with its seeded noise stream (`crate::util::rng`), its
+//! rate and its latency (`delay`).
 
 pub mod baro;
 pub mod current;

@@ -150,14 +150,9 @@ impl Simulation {
         let scene = Scene::build(&world.spec, pads.as_ref(), &mut physics.colliders);
         let mut pads = pads;
         let mut vehicles = Vec::with_capacity(world.vehicles.len());
+        let env = vehicle::stage::BuildEnv::of(world);
         for (i, entry) in world.vehicles.iter().enumerate() {
-            vehicles.push(Vehicle::build(
-                world,
-                entry,
-                i,
-                &mut physics,
-                pads.as_mut(),
-            )?);
+            vehicles.push(Vehicle::build(&env, entry, i, &mut physics, pads.as_mut())?);
         }
         // A first step with dt = 0 registers every body and fills the broad phase.
         physics.integration_parameters.dt = 0.0;
@@ -422,22 +417,15 @@ impl Simulation {
         omega_ref_rad_s: &[f64],
     ) -> Result<()> {
         let i = self.index_of(vehicle)?;
-        let (rotors, samples) = self.vehicles[i].rotor_samples_mut();
-        if omega_ref_rad_s.len() != samples.len() {
-            let n = samples.len();
+        let rotors = self.vehicles[i].rotors_mut();
+        if omega_ref_rad_s.len() != rotors.len() {
+            let n = rotors.len();
             return Err(self.command_error(
                 self.vehicles[i].name(),
                 format!("has {n} rotors, got {} speeds", omega_ref_rad_s.len()),
             ));
         }
-        for (k, (s, w)) in samples.iter_mut().zip(omega_ref_rad_s).enumerate() {
-            let max = rotors.rotors[k].motor.params.omega_max_rad_s;
-            s.omega_ref_rad_s = w.clamp(-max, max);
-            if !w.is_finite() {
-                s.omega_ref_rad_s = 0.0;
-            }
-            s.thrust_ref_n = rotors.rotors[k].propeller.thrust_free_n(s.omega_ref_rad_s);
-        }
+        rotors.command_speeds(omega_ref_rad_s);
         let bad = omega_ref_rad_s.iter().position(|w| !w.is_finite());
         *self.vehicles[i].mode_mut() = Mode::External;
         match bad {
@@ -464,15 +452,15 @@ impl Simulation {
         thrust_n: &[f64],
     ) -> Result<()> {
         let i = self.index_of(vehicle)?;
-        let (rotors, samples) = self.vehicles[i].rotor_samples_mut();
-        if thrust_n.len() != samples.len() || thrust_n.iter().any(|f| !f.is_finite()) {
-            let n = samples.len();
+        let rotors = self.vehicles[i].rotors_mut();
+        if thrust_n.len() != rotors.len() || thrust_n.iter().any(|f| !f.is_finite()) {
+            let n = rotors.len();
             return Err(self.command_error(
                 self.vehicles[i].name(),
                 format!("needs {n} finite thrusts, got {:?}", thrust_n),
             ));
         }
-        rotors.command_thrusts(thrust_n, samples);
+        rotors.command_thrusts(thrust_n, None);
         *self.vehicles[i].mode_mut() = Mode::External;
         Ok(())
     }

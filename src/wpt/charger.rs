@@ -338,10 +338,6 @@ pub struct ChainSample {
     /// Real power out of the inverters from their output voltages, `Σ Re(V1_i·I1)`, W (equals
     /// `p_pad_w` when the receiver's operating point is consistent).
     pub p_inverter_out_w: f64,
-    /// The battery's state of charge (updated every step by the vehicle).
-    pub battery_soc: f64,
-    /// The battery's terminal voltage (updated every step by the vehicle), V.
-    pub battery_v: f64,
 }
 
 /// The coils' electrical data the chain needs.
@@ -672,8 +668,6 @@ impl RegulatedChain {
             p_battery_in_w: p_battery,
             v1_max_v: v1_max,
             p_inverter_out_w: v1.iter().map(|v| v.re * i1).sum(),
-            battery_soc: 0.0,
-            battery_v: v_term,
         };
         out
     }

@@ -1,6 +1,6 @@
 //! Coils: winding descriptions (`models/coils/*.toml`), their geometry as parry polylines, their
 //! self-inductance, and the mutual inductance of a transmitter–receiver pair at any relative
-//! pose — exact (see [`crate::wpt::inductance`]) or from a table over (gap, lateral offset, tilt)
+//! pose — exact (see `crate::wpt::inductance`) or from a table over (gap, lateral offset, tilt)
 //! built at start-up from the exact integral and interpolated by tricubic Lagrange polynomials.
 //!
 //! Frames: a coil's frame has its axis along +z and its origin at the centre of its mid-plane.

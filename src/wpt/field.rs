@@ -7,7 +7,7 @@
 //! It serves the poses the pose table cannot reduce to (gap, offset, tilt) — a receiver whose
 //! normal is tilted out of the plane of its offset, as a vehicle rolling and pitching off a
 //! pad's axis is — which otherwise need the exact integral (≈ 0.6 ms for the paper's 20 × 10
-//! turns). The grid covers `z` from [`Z_MIN_M`] (clear of the windings) to the link's cut-off
+//! turns). The grid covers `z` from `Z_MIN_M` (clear of the windings) to the link's cut-off
 //! distance and `ρ` from 0 to the cut-off plus the receiver's radius; a receiver point outside
 //! it falls back to the exact integral. Only transmitters of circular turns are tabulated.
 
@@ -146,7 +146,7 @@ pub struct ReceiverPoints {
 }
 
 impl ReceiverPoints {
-    /// The points of `rx`: [`POINTS_PER_TURN`] on each circular turn (the trapezoidal rule),
+    /// The points of `rx`: `POINTS_PER_TURN` on each circular turn (the trapezoidal rule),
     /// a rectangle's polyline midpoints otherwise.
     pub fn of(rx: &Coil) -> Self {
         let mut points = Vec::new();

@@ -83,8 +83,8 @@ impl BenchAccumulator {
 
     /// Folds in one sample.
     pub(crate) fn add(&mut self, s: &BenchSample) {
-        self.z_final_m = s.z_m;
-        if !s.z_m.is_finite() || !s.pitch_rad.is_finite() {
+        self.z_final_m = s.truth.z_m;
+        if !s.truth.z_m.is_finite() || !s.truth.pitch_rad.is_finite() {
             self.nonfinite = true;
         }
         let dt = if self.last_t.is_finite() {
@@ -109,14 +109,14 @@ impl BenchAccumulator {
         if !steady {
             return;
         }
-        self.z.add(s.z_m - s.z_ref_m);
-        self.pitch.add(s.pitch_rad - s.pitch_ref_rad);
+        self.z.add(s.truth.z_m - s.reference.z_m);
+        self.pitch.add(s.truth.pitch_rad - s.reference.pitch_rad);
         if let Some(l) = &s.link {
             self.link.add_steady(l);
         }
-        if s.estimator_on {
-            self.est.add(s.z_est_m - s.z_m);
-            self.est_pitch.add(s.pitch_est_rad - s.pitch_rad);
+        if s.estimate.on {
+            self.est.add(s.estimate.z_m - s.truth.z_m);
+            self.est_pitch.add(s.estimate.pitch_rad - s.truth.pitch_rad);
             if s.rotors.iter().any(|r| r.est_saturated) {
                 self.est_saturated += 1;
             }

@@ -253,44 +253,48 @@ impl MultirotorAccumulator {
             0.0
         };
         self.last_t = s.t_s;
-        if s.position_m
+        if s.truth
+            .position_m
             .iter()
-            .chain(&s.rpy_rad)
+            .chain(&s.truth.rpy_rad)
             .any(|x| !x.is_finite())
         {
             self.nonfinite = true;
         }
-        self.drawn_j += s.power_draw_w * dt;
+        self.drawn_j += s.energy.power_draw_w * dt;
         if has_battery {
-            self.soc = Some(s.soc);
-            self.ledger = Some(s.battery_ledger_j);
+            self.soc = Some(s.energy.soc);
+            self.ledger = Some(s.energy.battery_ledger_j);
         }
         let steady = self.windows.is_empty() || inside(&self.windows, s.t_s);
         if let Some(l) = &s.link {
             self.link.add_energy(l, dt, steady);
         }
         let err: f64 = (0..3)
-            .map(|i| (s.position_m[i] - s.position_ref_m[i]).powi(2))
+            .map(|i| (s.truth.position_m[i] - s.reference.position_m[i]).powi(2))
             .sum::<f64>()
             .sqrt();
         if steady {
             self.pos.add(err);
-            self.z.add(s.position_m[2] - s.position_ref_m[2]);
+            self.z
+                .add(s.truth.position_m[2] - s.reference.position_m[2]);
             if let Some(l) = &s.link {
                 self.link.add_steady(l);
             }
-            if s.estimator_on && s.in_ge {
-                self.est_z.add(s.z_est_m - s.z_plane_m);
-                self.est_roll.add(s.roll_est_rad - s.rpy_rad[0]);
-                self.est_pitch.add(s.pitch_est_rad - s.rpy_rad[1]);
+            if s.estimate.on && s.truth.in_ge {
+                self.est_z.add(s.estimate.z_m - s.truth.z_plane_m);
+                self.est_roll.add(s.estimate.roll_rad - s.truth.rpy_rad[0]);
+                self.est_pitch
+                    .add(s.estimate.pitch_rad - s.truth.rpy_rad[1]);
             }
             if let Some(n) = s.nav.as_ref().filter(|n| n.ekf_on) {
                 let e = self.ekf.get_or_insert_with(Box::default);
-                let d: [f64; 3] = std::array::from_fn(|i| n.ekf_position_m[i] - s.position_m[i]);
+                let d: [f64; 3] =
+                    std::array::from_fn(|i| n.ekf_position_m[i] - s.truth.position_m[i]);
                 e.pos.add((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt());
                 e.z.add(d[2]);
                 for k in 0..2 {
-                    let t = n.ekf_rpy_rad[k] - s.rpy_rad[k];
+                    let t = n.ekf_rpy_rad[k] - s.truth.rpy_rad[k];
                     e.tilt.add(
                         (t + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
                             - std::f64::consts::PI,
@@ -303,7 +307,7 @@ impl MultirotorAccumulator {
                 if (NEES_95_9[0]..=NEES_95_9[1]).contains(&n.ekf_nees) {
                     e.nees_in += 1;
                 }
-                if s.in_ge {
+                if s.truth.in_ge {
                     e.z_ge.add(d[2]);
                     e.ge += 1;
                     e.fused += u64::from(n.ekf_currents_fused);
@@ -324,10 +328,10 @@ impl MultirotorAccumulator {
         };
         let l = &mut self.laps[k];
         if l.c_start.is_none() {
-            l.c_start = Some((s.discharged_ah, s.discharged_no_charge_ah));
+            l.c_start = Some((s.energy.discharged_ah, s.energy.discharged_no_charge_ah));
         }
-        l.c_end = (s.discharged_ah, s.discharged_no_charge_ah);
-        l.drawn += s.power_draw_w * dt;
+        l.c_end = (s.energy.discharged_ah, s.energy.discharged_no_charge_ah);
+        l.drawn += s.energy.power_draw_w * dt;
         if let Some(link) = &s.link {
             l.received += link.power.load_w * dt;
             l.input += link.power.input_w * dt;
@@ -342,13 +346,13 @@ impl MultirotorAccumulator {
                 l.gap_sq += e * e;
             }
         }
-        if s.estimator_on && s.in_ge {
+        if s.estimate.on && s.truth.in_ge {
             l.n_ge += 1;
-            l.z_sq += (s.z_est_m - s.z_plane_m).powi(2);
-            l.roll_sq += (s.roll_est_rad - s.rpy_rad[0]).powi(2);
-            l.pitch_sq += (s.pitch_est_rad - s.rpy_rad[1]).powi(2);
+            l.z_sq += (s.estimate.z_m - s.truth.z_plane_m).powi(2);
+            l.roll_sq += (s.estimate.roll_rad - s.truth.rpy_rad[0]).powi(2);
+            l.pitch_sq += (s.estimate.pitch_rad - s.truth.rpy_rad[1]).powi(2);
         }
-        if s.position_ref_m[2] >= cfg.cruise_min_height_m {
+        if s.reference.position_m[2] >= cfg.cruise_min_height_m {
             l.n_cruise += 1;
             l.cruise_sq += err * err;
             l.cruise_max = l.cruise_max.max(err);

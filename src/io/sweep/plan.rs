@@ -9,7 +9,7 @@
 //! cut into N equal strata, every stratum holds exactly one point, and the strata are paired
 //! across ranges by independent random permutations; within its stratum a point is uniform.
 //! A range whose two ends are integers draws integers (`A..B` inclusive). The draws come from a
-//! ChaCha8 stream keyed by `--sample-seed` (see [`crate::sensors::noise_stream`]); the
+//! ChaCha8 stream keyed by `--sample-seed` (see `crate::sensors::noise_stream`); the
 //! permutation (Fisher–Yates) and the uniform variates are written out here, so the draws are
 //! fixed by the seed and these lines, not by a crate's version. The N points form one group of
 //! the product, at the place of the first range among the `--set`s.

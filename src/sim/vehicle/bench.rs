@@ -2,14 +2,18 @@
 //! a pitch joint, two rotors; the altitude PID with disturbance observer and the pitch PD of
 //! Fig. 6 on the truth, the current-based estimate (eq. 16) or its model-based observer.
 //!
-//! The bench carries no collision shapes (it runs on rails), so it takes part in no contact.
+//! Its components: the rotors, the reference schedule, the controller, the estimation (the
+//! current-based estimator, the observer and the differentiators of the estimate) and the
+//! energy (a pack its receiver charges). The bench carries no collision shapes (it runs on
+//! rails), so it takes part in no contact.
 
-use super::rotors::{Drive, RotorSample, Rotors, hub_centroid};
-use super::stage::{Mode, Mount, StepCtx, check_bodies, pitch_of};
+use super::energy::{Energy, EnergySample};
+use super::rotors::{Drive, RotorCommand, RotorSample, Rotors, hub_centroid};
+use super::stage::{BuildEnv, Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
 use crate::config::model::{BenchModel, Model};
 use crate::config::vehicle::BenchConfig;
-use crate::config::world::{VehicleEntry, World};
+use crate::config::world::VehicleEntry;
 use crate::control::bench::{BenchController, BenchFeedback, BenchReference};
 use crate::error::Result;
 use crate::estimate::current::{BenchObserver, CurrentEstimator};
@@ -23,32 +27,55 @@ use super::insert::{BodyInfo, Inserted};
 pub struct BenchSample {
     /// Simulation time, s.
     pub t_s: f64,
-    /// Height of the rotor-hub midpoint above the surface below it, m.
-    pub z_m: f64,
-    /// Vertical velocity of the beam pivot, m/s.
-    pub vz_m_s: f64,
-    /// Altitude reference, m.
-    pub z_ref_m: f64,
-    /// Beam pitch about world +y, rad.
-    pub pitch_rad: f64,
-    /// Pitch rate, rad/s.
-    pub pitch_rate_rad_s: f64,
-    /// Pitch reference, rad.
-    pub pitch_ref_rad: f64,
-    /// Estimated altitude (eq. 16), m; equal to `z_m` when the estimator is off.
-    pub z_est_m: f64,
-    /// Estimated pitch (eq. 16), rad; equal to `pitch_rad` when the estimator is off.
-    pub pitch_est_rad: f64,
-    /// Whether the estimator ran.
-    pub estimator_on: bool,
-    /// The model-based observer's altitude (with `feedback = "estimate"`), m.
-    pub z_obs_m: f64,
-    /// The model-based observer's pitch, rad.
-    pub pitch_obs_rad: f64,
+    /// The beam's true motion.
+    pub truth: Truth,
+    /// What it is told to fly.
+    pub reference: Reference,
+    /// Altitude and pitch from the motor currents.
+    pub estimate: Estimate,
+    /// The pack on the beam (the motors run from the mains: no draw).
+    pub energy: EnergySample,
     /// Per rotor, numbered from 1 in the model's order.
     pub rotors: Vec<RotorSample>,
     /// The inductive link (held between coupling evaluations), with a receiver.
     pub link: Option<LinkSample>,
+}
+
+/// The bench's true motion.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Truth {
+    /// Height of the rotor-hub midpoint above the surface below it, m.
+    pub z_m: f64,
+    /// Vertical velocity of the beam pivot, m/s.
+    pub vz_m_s: f64,
+    /// Beam pitch about world +y, rad.
+    pub pitch_rad: f64,
+    /// Pitch rate, rad/s.
+    pub pitch_rate_rad_s: f64,
+}
+
+/// What the bench is told to fly.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Reference {
+    /// Altitude, m.
+    pub z_m: f64,
+    /// Pitch, rad.
+    pub pitch_rad: f64,
+}
+
+/// The bench's altitude and pitch from the motor currents.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Estimate {
+    /// Whether the estimator ran.
+    pub on: bool,
+    /// Altitude (eq. 16), m; the truth's when the estimator is off.
+    pub z_m: f64,
+    /// Pitch (eq. 16), rad; the truth's when the estimator is off.
+    pub pitch_rad: f64,
+    /// The model-based observer's altitude (with `feedback = "estimate"`), m.
+    pub z_obs_m: f64,
+    /// The model-based observer's pitch, rad.
+    pub pitch_obs_rad: f64,
 }
 
 /// A setpoint for the bench, replacing its reference schedule.
@@ -73,6 +100,90 @@ struct EstimateRates {
 /// Cutoff of the differentiators applied to the estimate, rad/s.
 const EST_DIFF_CUTOFF_RAD_S: f64 = 150.0;
 
+/// The reference schedule: segments from the start, or a held setpoint.
+struct Schedule {
+    z_segments: Vec<Segment>,
+    pitch_segments: Vec<Segment>,
+    z0: f64,
+    pitch0: f64,
+    setpoint: Option<BenchSetpoint>,
+}
+
+impl Schedule {
+    /// Altitude, its acceleration, pitch and its acceleration at `t`.
+    fn at(&self, t: f64) -> (f64, f64, f64, f64) {
+        match self.setpoint {
+            Some(sp) => (sp.z_m, 0.0, sp.pitch_rad, 0.0),
+            None => (
+                schedule_value(&self.z_segments, self.z0, t),
+                schedule_accel(&self.z_segments, self.z0, t),
+                schedule_value(&self.pitch_segments, self.pitch0, t),
+                schedule_accel(&self.pitch_segments, self.pitch0, t),
+            ),
+        }
+    }
+}
+
+/// The bench's estimation: the current-based estimator, the model-based observer over it and
+/// the differentiators of its output.
+struct Estimation {
+    estimator: Option<CurrentEstimator>,
+    observer: Option<BenchObserver>,
+    rates: EstimateRates,
+    /// Per rotor: measured currents, required thrusts, speed references.
+    scratch: [Vec<f64>; 3],
+}
+
+impl Estimation {
+    /// Runs the estimator over `ctl_dt` on the measured currents of `rotors` and the
+    /// `commands` they flew under, the observer and the differentiators, into `rotors` and
+    /// `out`.
+    fn update(
+        &mut self,
+        rotors: &mut [RotorSample],
+        commands: &[RotorCommand],
+        ctl_dt: f64,
+        out: &mut Estimate,
+    ) {
+        let Some(est) = self.estimator.as_mut() else {
+            return;
+        };
+        let [meas, req, wref] = &mut self.scratch;
+        for (i, (r, c)) in rotors.iter().zip(commands).enumerate() {
+            meas[i] = r.current_meas_a;
+            req[i] = c.thrust_req_n;
+            wref[i] = c.omega_ref_rad_s;
+        }
+        est.update(meas, req, wref, ctl_dt);
+        let (z, pitch) = est.altitude_pitch();
+        (out.z_obs_m, out.pitch_obs_rad) = (z, pitch);
+        if let Some(o) = self.observer.as_mut() {
+            est.predicted_speeds(wref);
+            o.update(wref, est.nominal(), z, pitch, ctl_dt);
+            (out.z_obs_m, out.pitch_obs_rad) = (o.z_m, o.pitch_rad);
+        }
+        for (rs, e) in rotors.iter_mut().zip(&est.rotors) {
+            rs.height_est_m = e.height_m;
+            rs.est_saturated = e.saturated;
+            rs.current_ratio = e.current_ratio;
+        }
+        out.z_m = z;
+        out.pitch_rad = pitch;
+        out.on = true;
+        let d = &mut self.rates;
+        if !d.started {
+            d.z_last = z;
+            d.pitch_last = pitch;
+            d.started = true;
+        }
+        let a = 1.0 - (-EST_DIFF_CUTOFF_RAD_S * ctl_dt).exp();
+        d.vz += a * ((z - d.z_last) / ctl_dt - d.vz);
+        d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
+        d.z_last = z;
+        d.pitch_last = pitch;
+    }
+}
+
 /// The bench vehicle.
 pub struct Bench {
     name: String,
@@ -82,20 +193,12 @@ pub struct Bench {
     controller: BenchController,
     arm_m: f64,
     control_every: u64,
-    z_segments: Vec<Segment>,
-    pitch_segments: Vec<Segment>,
-    z0: f64,
-    pitch0: f64,
-    setpoint: Option<BenchSetpoint>,
-    estimator: Option<CurrentEstimator>,
-    observer: Option<BenchObserver>,
+    schedule: Schedule,
+    estimation: Estimation,
     feedback: Feedback,
     estimate_feedback_from_s: f64,
-    est_rates: EstimateRates,
-    scratch: [Vec<f64>; 3],
-    pub(crate) mount: Option<Mount>,
     /// A pack on the beam that the receiver charges (the motors run from the mains).
-    battery: Option<crate::power::onboard::Onboard>,
+    pub(crate) energy: Energy,
     pub(crate) mode: Mode,
     pub(crate) sample: BenchSample,
 }
@@ -103,7 +206,7 @@ pub struct Bench {
 impl Bench {
     /// Builds the bench of `entry` from its inserted bodies.
     pub(crate) fn build(
-        world: &World,
+        env: &BuildEnv,
         entry: &VehicleEntry,
         config: &BenchConfig,
         kind: &BenchModel,
@@ -126,12 +229,12 @@ impl Bench {
             &[(lift_joint.as_str(), z0), (pitch_joint.as_str(), pitch0)],
         );
         let beam = inserted.body_of(model, beam_link)?;
-        let (stream_seed, stream_owner) = entry.stream_key(world);
+        let (stream_seed, stream_owner) = entry.stream_key(env.seed);
         let rotors = Rotors::build(model, spec, stream_owner, stream_seed, &|l| {
             inserted.body_of(model, l)
         })?;
         let arm_m = arm_of(&physics.bodies, beam, &rotors);
-        let g = world.spec.gravity_m_s2;
+        let g = env.gravity_m_s2;
         let controller = BenchController::new(
             &config.gains,
             *nominal_mass_kg,
@@ -139,7 +242,7 @@ impl Bench {
             arm_m,
             g,
         );
-        let estimator = super::stage::estimator(world, entry, &rotors, arm_m)?;
+        let estimator = super::stage::estimator(entry, &rotors, arm_m)?;
         let observer =
             (estimator.is_some() && config.control.feedback == Feedback::Estimate).then(|| {
                 BenchObserver::new(
@@ -160,23 +263,30 @@ impl Bench {
             rotors,
             controller,
             arm_m,
-            control_every: super::stage::control_every(&config.control, world.spec.dt_s),
-            z_segments: config.reference.z.clone(),
-            pitch_segments: config.reference.pitch.clone(),
-            z0,
-            pitch0,
-            setpoint: None,
-            estimator,
-            observer,
+            control_every: super::stage::control_every(&config.control, env.dt_s),
+            schedule: Schedule {
+                z_segments: config.reference.z.clone(),
+                pitch_segments: config.reference.pitch.clone(),
+                z0,
+                pitch0,
+                setpoint: None,
+            },
+            estimation: Estimation {
+                estimator,
+                observer,
+                rates: EstimateRates::default(),
+                scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
+            },
             feedback: config.control.feedback,
             estimate_feedback_from_s: config.control.estimate_feedback_from_s,
-            est_rates: EstimateRates::default(),
-            scratch: [vec![0.0; n], vec![0.0; n], vec![0.0; n]],
-            mount,
-            battery: spec
-                .battery
-                .as_ref()
-                .map(crate::power::onboard::Onboard::from_spec),
+            energy: Energy::new(
+                spec.battery
+                    .as_ref()
+                    .map(crate::power::onboard::Onboard::from_spec),
+                mount,
+                1.0,
+                0.0,
+            ),
             mode: Mode::BuiltIn,
             sample: BenchSample {
                 rotors: vec![RotorSample::default(); n],
@@ -202,7 +312,7 @@ impl Bench {
 
     /// Whether the current-based estimator runs.
     pub(crate) fn estimator_enabled(&self) -> bool {
-        self.estimator.is_some()
+        self.estimation.estimator.is_some()
     }
 
     /// The beam's body.
@@ -212,56 +322,47 @@ impl Bench {
 
     /// Holds `sp` instead of the reference schedule from now on.
     pub fn set_setpoint(&mut self, sp: BenchSetpoint) {
-        self.setpoint = Some(sp);
+        self.schedule.setpoint = Some(sp);
     }
 
     /// Spins the motors up to hover in free air and takes the first sample.
     pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) {
-        let share = weight_n / self.rotors.len() as f64;
-        self.rotors.spin_up(share, &mut self.sample.rotors);
+        self.rotors.spin_up(weight_n / self.rotors.len() as f64);
         self.sense(ctx);
         self.couple(ctx);
     }
 
-    fn references(&self, t: f64) -> (f64, f64, f64, f64) {
-        match self.setpoint {
-            Some(sp) => (sp.z_m, 0.0, sp.pitch_rad, 0.0),
-            None => (
-                schedule_value(&self.z_segments, self.z0, t),
-                schedule_accel(&self.z_segments, self.z0, t),
-                schedule_value(&self.pitch_segments, self.pitch0, t),
-                schedule_accel(&self.pitch_segments, self.pitch0, t),
-            ),
-        }
-    }
-
     /// Sense: the beam's pose and rates, the rotors, the hub midpoint's height.
-    pub(crate) fn sense(&mut self, ctx: &StepCtx) {
+    fn sense(&mut self, ctx: &StepCtx) {
         let beam = &ctx.bodies[self.beam];
-        let pitch = pitch_of(beam.rotation());
-        let pitch_rate = beam.angvel().y as f64;
-        let vz = beam.linvel().z as f64;
-        self.rotors
-            .sense(ctx.bodies, ctx.scene, &mut self.sample.rotors);
-        let mid = hub_centroid(&self.sample.rotors);
+        let s = &mut self.sample;
+        self.rotors.sense(ctx.bodies, ctx.scene, &mut s.rotors);
+        let mid = hub_centroid(&s.rotors);
         let z = ctx
             .scene
             .cast_ray_m(mid, -Vector::Z, self.rotors.cutoff_m)
             .unwrap_or(mid.z as f64);
-        let (z_ref, _, pitch_ref, _) = self.references(ctx.t_s);
-        let s = &mut self.sample;
+        let (z_ref, _, pitch_ref, _) = self.schedule.at(ctx.t_s);
         s.t_s = ctx.t_s;
-        s.z_m = z;
-        s.vz_m_s = vz;
-        s.pitch_rad = pitch;
-        s.pitch_rate_rad_s = pitch_rate;
-        s.z_ref_m = z_ref;
-        s.pitch_ref_rad = pitch_ref;
-        if self.estimator.is_none() {
-            s.z_est_m = z;
-            s.pitch_est_rad = pitch;
-            s.z_obs_m = z;
-            s.pitch_obs_rad = pitch;
+        s.truth = Truth {
+            z_m: z,
+            vz_m_s: beam.linvel().z as f64,
+            pitch_rad: pitch_of(beam.rotation()),
+            pitch_rate_rad_s: beam.angvel().y as f64,
+        };
+        s.reference = Reference {
+            z_m: z_ref,
+            pitch_rad: pitch_ref,
+        };
+        if self.estimation.estimator.is_none() {
+            let t = &s.truth;
+            s.estimate = Estimate {
+                on: false,
+                z_m: t.z_m,
+                pitch_rad: t.pitch_rad,
+                z_obs_m: t.z_m,
+                pitch_obs_rad: t.pitch_rad,
+            };
         }
     }
 
@@ -270,7 +371,13 @@ impl Bench {
         let prescribed = matches!(self.mode, Mode::Prescribed(_));
         if !prescribed && ctx.step.is_multiple_of(self.control_every) {
             let ctl_dt = ctx.dt_s * self.control_every as f64;
-            self.estimate(ctl_dt);
+            let s = &mut self.sample;
+            self.estimation.update(
+                &mut s.rotors,
+                &self.rotors.commands,
+                ctl_dt,
+                &mut s.estimate,
+            );
             if self.mode == Mode::BuiltIn {
                 self.control(ctl_dt);
             }
@@ -293,55 +400,38 @@ impl Bench {
         if ctx.step.is_multiple_of(ctx.couple_every) {
             self.couple(ctx);
         }
-        if let Some(b) = self.battery.as_mut() {
-            b.step(
-                0.0,
-                self.sample.link.as_ref().map(|l| l.charge_input()),
-                ctx.dt_s,
-            )
-            .map_err(|f| crate::error::Error::Battery {
-                t_s: ctx.t_s,
-                vehicle: self.name.clone(),
-                message: f.to_string(),
-            })?;
-            if let Some(c) = self.sample.link.as_mut().and_then(|l| l.chain.as_mut()) {
-                c.battery_soc = b.soc();
-                c.battery_v = b.terminal_v();
-            }
-        }
-        Ok(())
+        let s = &mut self.sample;
+        self.energy.step(
+            0.0,
+            s.link.as_ref(),
+            ctx.dt_s,
+            ctx.t_s,
+            &self.name,
+            &mut s.energy,
+        )
     }
 
     /// The pack the receiver charges, when the bench carries one.
     pub fn battery(&self) -> Option<&crate::power::onboard::Onboard> {
-        self.battery.as_ref()
+        self.energy.battery.as_ref()
     }
 
     fn couple(&mut self, ctx: &StepCtx) {
-        if let Some(m) = self.mount.as_mut() {
-            let view = self.battery.as_ref().and_then(|b| b.view(0.0));
-            let dt = ctx.dt_s * ctx.couple_every as f64;
-            self.sample.link = Some(m.couple(ctx.bodies, ctx.pads, view.as_ref(), dt));
-            if let (Some(b), Some(c)) = (
-                self.battery.as_ref(),
-                self.sample.link.as_mut().and_then(|l| l.chain.as_mut()),
-            ) {
-                c.battery_soc = b.soc();
-                c.battery_v = b.terminal_v();
-            }
-        }
+        let s = &mut self.sample;
+        self.energy.couple(ctx, 0.0, &mut s.link);
     }
 
     fn control(&mut self, ctl_dt: f64) {
         let s = &self.sample;
         let on_estimate =
             self.feedback == Feedback::Estimate && s.t_s >= self.estimate_feedback_from_s;
-        let fb = match (on_estimate, &self.observer) {
+        let est = &self.estimation;
+        let fb = match (on_estimate, &est.observer) {
             (false, _) => BenchFeedback {
-                z_m: s.z_m,
-                vz_m_s: s.vz_m_s,
-                pitch_rad: s.pitch_rad,
-                pitch_rate_rad_s: s.pitch_rate_rad_s,
+                z_m: s.truth.z_m,
+                vz_m_s: s.truth.vz_m_s,
+                pitch_rad: s.truth.pitch_rad,
+                pitch_rate_rad_s: s.truth.pitch_rate_rad_s,
             },
             (true, Some(o)) => BenchFeedback {
                 z_m: o.z_m,
@@ -350,13 +440,13 @@ impl Bench {
                 pitch_rate_rad_s: o.pitch_rate_rad_s,
             },
             (true, None) => BenchFeedback {
-                z_m: s.z_est_m,
-                vz_m_s: self.est_rates.vz,
-                pitch_rad: s.pitch_est_rad,
-                pitch_rate_rad_s: self.est_rates.pitch_rate,
+                z_m: s.estimate.z_m,
+                vz_m_s: est.rates.vz,
+                pitch_rad: s.estimate.pitch_rad,
+                pitch_rate_rad_s: est.rates.pitch_rate,
             },
         };
-        let (z, z_acc, pitch, pitch_acc) = self.references(s.t_s);
+        let (z, z_acc, pitch, pitch_acc) = self.schedule.at(s.t_s);
         let reference = BenchReference {
             z_m: z,
             z_acc_m_s2: z_acc,
@@ -364,59 +454,12 @@ impl Bench {
             pitch_acc_rad_s2: pitch_acc,
         };
         let cmd = self.controller.update(&fb, &reference, ctl_dt);
-        for (i, r) in self.rotors.rotors.iter().enumerate() {
-            let f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
-            let rs = &mut self.sample.rotors[i];
-            rs.thrust_ref_n = f;
-            rs.thrust_req_n = cmd.rotor_thrust_required_n.get(i).copied().unwrap_or(f);
-            rs.omega_ref_rad_s = r.propeller.omega_for_thrust(f);
+        let [thrust, required, _] = &mut self.estimation.scratch;
+        for (i, (f, q)) in thrust.iter_mut().zip(required.iter_mut()).enumerate() {
+            *f = cmd.rotor_thrust_n.get(i).copied().unwrap_or(0.0);
+            *q = cmd.rotor_thrust_required_n.get(i).copied().unwrap_or(*f);
         }
-    }
-
-    /// Runs the estimator on the measured currents and the last commands, and the
-    /// differentiators of its output.
-    fn estimate(&mut self, ctl_dt: f64) {
-        let Some(est) = self.estimator.as_mut() else {
-            return;
-        };
-        let [meas, req, wref] = &mut self.scratch;
-        for (i, r) in self.sample.rotors.iter().enumerate() {
-            meas[i] = r.current_meas_a;
-            req[i] = r.thrust_req_n;
-            wref[i] = r.omega_ref_rad_s;
-        }
-        est.update(meas, req, wref, ctl_dt);
-        let (z, pitch) = est.altitude_pitch();
-        if let Some(o) = self.observer.as_mut() {
-            est.predicted_speeds(wref);
-            o.update(wref, est.nominal(), z, pitch, ctl_dt);
-            self.sample.z_obs_m = o.z_m;
-            self.sample.pitch_obs_rad = o.pitch_rad;
-        }
-        for (rs, e) in self.sample.rotors.iter_mut().zip(&est.rotors) {
-            rs.height_est_m = e.height_m;
-            rs.est_saturated = e.saturated;
-            rs.current_ratio = e.current_ratio;
-        }
-        let s = &mut self.sample;
-        s.z_est_m = z;
-        s.pitch_est_rad = pitch;
-        if self.observer.is_none() {
-            s.z_obs_m = z;
-            s.pitch_obs_rad = pitch;
-        }
-        s.estimator_on = true;
-        let d = &mut self.est_rates;
-        if !d.started {
-            d.z_last = z;
-            d.pitch_last = pitch;
-            d.started = true;
-        }
-        let a = 1.0 - (-EST_DIFF_CUTOFF_RAD_S * ctl_dt).exp();
-        d.vz += a * ((z - d.z_last) / ctl_dt - d.vz);
-        d.pitch_rate += a * ((pitch - d.pitch_last) / ctl_dt - d.pitch_rate);
-        d.z_last = z;
-        d.pitch_last = pitch;
+        self.rotors.command_thrusts(thrust, Some(required));
     }
 }
 

@@ -59,3 +59,61 @@ impl Fault {
         }
     }
 }
+
+/// A vehicle's faults in the order given, applied when their time comes.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Faults {
+    list: Vec<Fault>,
+}
+
+impl Faults {
+    /// The faults of `specs`, rotor faults found among `rotor_names` (in rotor order).
+    pub(crate) fn new<'a>(
+        specs: &[FaultSpec],
+        rotor_names: impl Iterator<Item = &'a str> + Clone,
+    ) -> Self {
+        let list = specs
+            .iter()
+            .map(|f| {
+                let rotor = f
+                    .kind
+                    .rotor()
+                    .and_then(|name| rotor_names.clone().position(|r| r == name));
+                Fault::new(f.clone(), rotor)
+            })
+            .collect();
+        Self { list }
+    }
+
+    /// Whether there are none.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.list.is_empty()
+    }
+
+    /// The faults whose time has come and that have not been applied yet, marked applied.
+    pub(crate) fn due(&mut self, t_s: f64) -> impl Iterator<Item = &Fault> {
+        self.list
+            .iter_mut()
+            .filter(move |f| !f.applied && t_s + 1e-12 >= f.spec.t_s)
+            .map(|f| {
+                f.applied = true;
+                &*f
+            })
+    }
+
+    /// Folds a distance from the reference into every applied fault's record.
+    pub(crate) fn track(&mut self, deviation_m: f64) {
+        for f in self.list.iter_mut().filter(|f| f.applied) {
+            f.max_deviation_m = f.max_deviation_m.max(deviation_m);
+        }
+    }
+
+    /// How the vehicle fared after each; `crashed_after` tells whether it touched anything at
+    /// or after a time.
+    pub(crate) fn reports(&self, crashed_after: impl Fn(f64) -> bool) -> Vec<FaultReport> {
+        self.list
+            .iter()
+            .map(|f| f.report(f.applied && crashed_after(f.spec.t_s)))
+            .collect()
+    }
+}

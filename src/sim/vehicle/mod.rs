@@ -1,10 +1,14 @@
 //! The vehicle types of a simulation, dispatched through one enum (nothing boxed, nothing
 //! allocated per step): [`Bench`] (paper 000's 2-DOF bench) and [`Multirotor`] (a free flyer
-//! with any number of rotors). Each owns its stages — sense, estimate, control, actuate,
-//! energy — and its sample; this module holds what they share: the step context, the control
-//! modes, the receiver mount, the divergence check.
+//! with any number of rotors). Each is made of components that own their state — its rotors
+//! (with their commands), energy, and for a multirotor its autopilot, current heights,
+//! navigation, air and faults — and runs the stages sense, estimate, control, actuate, energy
+//! over them, writing its sample (an output, grouped: truth, reference, estimate, energy, air,
+//! navigation, rotors, link). This module holds the dispatch; `stage` what the vehicles share
+//! (the step context, the control modes, the receiver mount, the divergence check).
 
 pub mod bench;
+pub mod energy;
 pub mod faults;
 pub(crate) mod insert;
 pub mod multirotor;
@@ -13,18 +17,19 @@ pub mod rotors;
 pub(crate) mod stage;
 
 pub use bench::{Bench, BenchSample, BenchSetpoint};
+pub use energy::EnergySample;
 pub use insert::{BodyInfo, Visual};
 pub use multirotor::{Multirotor, MultirotorSample, MultirotorSetpoint};
-pub use rotors::RotorSample;
+pub use rotors::{RotorCommand, RotorSample};
 
 use crate::config::model::VehicleKind;
 use crate::config::vehicle::VehicleConfig;
-use crate::config::world::{VehicleEntry, World};
+use crate::config::world::VehicleEntry;
 use crate::error::Result;
 use crate::wpt::link::{LinkSample, Pads};
 use rapier3d::prelude::*;
 use rotors::Rotors;
-use stage::{Mode, Mount, StepCtx, reset_forces};
+use stage::{BuildEnv, Mode, Mount, StepCtx, reset_forces};
 
 /// One vehicle of a simulation.
 // The variants are stored by value in the simulation's Vec, one per vehicle: boxing them would
@@ -49,7 +54,7 @@ pub enum SampleRef<'a> {
 impl Vehicle {
     /// Inserts the vehicle of `entry` as number `index` and builds it.
     pub(crate) fn build(
-        world: &World,
+        env: &BuildEnv,
         entry: &VehicleEntry,
         index: usize,
         physics: &mut PhysicsWorld,
@@ -74,7 +79,7 @@ impl Vehicle {
                     ),
                 );
                 let receiver = pads.receiver(
-                    &world.base_dir().join(&r.file),
+                    &env.base_dir.join(&r.file),
                     link_in_body * mount_pose,
                     r.load_ohm.unwrap_or(f64::INFINITY),
                     r.charger.unwrap_or_default(),
@@ -85,20 +90,23 @@ impl Vehicle {
         };
         Ok(match (&entry.config, &entry.model.kind) {
             (VehicleConfig::Bench(config), VehicleKind::Bench(kind)) => Vehicle::Bench(
-                Bench::build(world, entry, config, kind, physics, inserted, mount)?,
+                Bench::build(env, entry, config, kind, physics, inserted, mount)?,
             ),
             (VehicleConfig::Multirotor(config), VehicleKind::Multirotor(kind)) => {
                 Vehicle::Multirotor(Multirotor::build(
-                    world, entry, config, kind, index, physics, inserted, mount,
+                    env, entry, config, kind, index, physics, inserted, mount,
                 )?)
             }
             // A config is resolved from its model's kind ([`crate::config::vehicle`]); an entry
             // whose model was swapped after loading is refused, not built half-way.
             _ => {
-                return Err(world.invalid_vehicle(
-                    entry.entry_index,
-                    "model",
-                    "the entry was resolved for another kind of model",
+                return Err(crate::error::Error::invalid(
+                    &entry.model.sidecar_path,
+                    "kind",
+                    format!(
+                        "vehicle `{}`: its entry was resolved for another kind of model",
+                        entry.name
+                    ),
                 ));
             }
         })
@@ -117,6 +125,14 @@ impl Vehicle {
         match self {
             Vehicle::Bench(b) => SampleRef::Bench(b.sample()),
             Vehicle::Multirotor(m) => SampleRef::Multirotor(m.sample()),
+        }
+    }
+
+    /// Its power and pack (a bench draws nothing: its motors run from the mains).
+    pub fn energy(&self) -> &EnergySample {
+        match self {
+            Vehicle::Bench(b) => &b.sample().energy,
+            Vehicle::Multirotor(m) => &m.sample().energy,
         }
     }
 
@@ -187,8 +203,8 @@ impl Vehicle {
 
     pub(crate) fn mount(&self) -> Option<&Mount> {
         match self {
-            Vehicle::Bench(b) => b.mount.as_ref(),
-            Vehicle::Multirotor(m) => m.mount.as_ref(),
+            Vehicle::Bench(b) => b.energy.mount.as_ref(),
+            Vehicle::Multirotor(m) => m.energy.mount.as_ref(),
         }
     }
 
@@ -206,10 +222,10 @@ impl Vehicle {
         }
     }
 
-    pub(crate) fn rotor_samples_mut(&mut self) -> (&Rotors, &mut [RotorSample]) {
+    pub(crate) fn rotors_mut(&mut self) -> &mut Rotors {
         match self {
-            Vehicle::Bench(b) => (&b.rotors, &mut b.sample.rotors),
-            Vehicle::Multirotor(m) => (&m.rotors, &mut m.sample.rotors),
+            Vehicle::Bench(b) => &mut b.rotors,
+            Vehicle::Multirotor(m) => &mut m.rotors,
         }
     }
 

@@ -36,10 +36,8 @@ pub struct RotorSample {
     pub surface_hit: bool,
     /// Rotor speed, rad/s.
     pub omega_rad_s: f64,
-    /// Speed reference from the controller (or the caller), rad/s.
-    pub omega_ref_rad_s: f64,
-    /// Thrust reference from the controller, N.
-    pub thrust_ref_n: f64,
+    /// The command in force (the controller's or the caller's), as the rotor received it.
+    pub command: RotorCommand,
     /// Thrust acting on the body, N.
     pub thrust_n: f64,
     /// Ground-effect factor `C_IGE`.
@@ -48,8 +46,6 @@ pub struct RotorSample {
     pub current_a: f64,
     /// Measured motor current, A.
     pub current_meas_a: f64,
-    /// Thrust the controller's nominal model requires (the estimator's F in eq. 10), N.
-    pub thrust_req_n: f64,
     /// Estimated height (NaN-free; the ceiling when saturated), m.
     pub height_est_m: f64,
     /// Whether the height estimate is saturated.
@@ -60,6 +56,18 @@ pub struct RotorSample {
     pub hub_world_m: [f64; 3],
     /// Thrust axis in the world (unit).
     pub axis_world: [f64; 3],
+}
+
+/// What a rotor is told to do: written by the controller (or the caller), read by the motor's
+/// actuate and the current-based estimator; a sample only records it.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct RotorCommand {
+    /// Speed reference, rad/s.
+    pub omega_ref_rad_s: f64,
+    /// Thrust reference (what the speed reference gives in free air), N.
+    pub thrust_ref_n: f64,
+    /// Thrust the controller's nominal model requires (the estimator's F in eq. 10), N.
+    pub thrust_req_n: f64,
 }
 
 pub(crate) struct Rotor {
@@ -142,6 +150,8 @@ fn ring(axis: Vector, radius_m: f64, n: u32) -> Vec<Vector> {
 /// The rotors of one vehicle.
 pub(crate) struct Rotors {
     pub(crate) rotors: Vec<Rotor>,
+    /// Each rotor's command, in rotor order.
+    pub(crate) commands: Vec<RotorCommand>,
     sensor: CurrentSensor,
     /// Rays longer than this find no surface, m.
     pub(crate) cutoff_m: f64,
@@ -217,6 +227,7 @@ impl Rotors {
         }
         let wrenches = Vec::with_capacity(rotors.len());
         Ok(Self {
+            commands: vec![RotorCommand::default(); rotors.len()],
             rotors,
             sensor: spec.sensor,
             cutoff_m: spec.aero.cutoff_height_m,
@@ -229,20 +240,28 @@ impl Rotors {
     }
 
     /// Starts every motor at the speed that gives `share_n` in free air.
-    pub(crate) fn spin_up(&mut self, share_n: f64, samples: &mut [RotorSample]) {
-        for (r, s) in self.rotors.iter_mut().zip(samples) {
+    pub(crate) fn spin_up(&mut self, share_n: f64) {
+        for (r, c) in self.rotors.iter_mut().zip(&mut self.commands) {
             let w = r.propeller.omega_for_thrust(share_n);
             r.motor.set_steady(w);
-            s.thrust_req_n = share_n;
-            s.thrust_ref_n = share_n;
-            s.omega_ref_rad_s = w;
+            *c = RotorCommand {
+                omega_ref_rad_s: w,
+                thrust_ref_n: share_n,
+                thrust_req_n: share_n,
+            };
         }
     }
 
-    /// Sense: hub poses, rays, speeds, currents and their measurements, and the thrust and
-    /// ground-effect factor acting at this state.
+    /// Sense: hub poses, rays, speeds, currents and their measurements, the thrust and
+    /// ground-effect factor acting at this state, and the commands in force.
     pub(crate) fn sense(&mut self, bodies: &RigidBodySet, scene: &Scene, out: &mut [RotorSample]) {
-        for (r, s) in self.rotors.iter_mut().zip(out.iter_mut()) {
+        for ((r, s), c) in self
+            .rotors
+            .iter_mut()
+            .zip(out.iter_mut())
+            .zip(&self.commands)
+        {
+            s.command = *c;
             let body = &bodies[r.body];
             let hub = body.position().transform_point(r.hub_local);
             let axis = body.rotation() * r.axis_local;
@@ -304,8 +323,8 @@ impl Rotors {
         };
         // The motors' sub-steps interleaved: their dependency chains overlap in the core.
         let mut sub_steps = 0;
-        for (r, s) in self.rotors.iter_mut().zip(samples.iter()) {
-            let reference = if r.stopped { 0.0 } else { s.omega_ref_rad_s };
+        for (r, c) in self.rotors.iter_mut().zip(&self.commands) {
+            let reference = if r.stopped { 0.0 } else { c.omega_ref_rad_s };
             sub_steps = sub_steps.max(r.motor.begin_step(reference, dt_s));
         }
         for k in 0..sub_steps {
@@ -415,11 +434,44 @@ impl Rotors {
             .sum()
     }
 
-    /// Speed references for thrusts in free air, written into the samples.
-    pub(crate) fn command_thrusts(&self, thrusts_n: &[f64], samples: &mut [RotorSample]) {
-        for ((r, s), f) in self.rotors.iter().zip(samples).zip(thrusts_n) {
-            s.thrust_ref_n = *f;
-            s.omega_ref_rad_s = r.propeller.omega_for_thrust(*f);
+    /// Commands the speeds that give `thrusts_n` in free air, with the thrust the nominal model
+    /// requires of each rotor (`required_n`; left as it was when `None`).
+    pub(crate) fn command_thrusts(&mut self, thrusts_n: &[f64], required_n: Option<&[f64]>) {
+        let cmds = self.rotors.iter().zip(&mut self.commands).zip(thrusts_n);
+        for (i, ((r, c), f)) in cmds.enumerate() {
+            c.omega_ref_rad_s = r.propeller.omega_for_thrust(*f);
+            c.thrust_ref_n = *f;
+            if let Some(q) = required_n.and_then(|q| q.get(i)) {
+                c.thrust_req_n = *q;
+            }
+        }
+    }
+
+    /// Commands speed references (rad/s, rotor order), each clamped to its motor's limit and
+    /// 0 when not finite, with the thrusts they give in free air; the required thrusts are left
+    /// as they were.
+    pub(crate) fn command_speeds(&mut self, omega_ref_rad_s: &[f64]) {
+        for ((r, c), w) in self
+            .rotors
+            .iter()
+            .zip(&mut self.commands)
+            .zip(omega_ref_rad_s)
+        {
+            let max = r.motor.params.omega_max_rad_s;
+            c.omega_ref_rad_s = if w.is_finite() {
+                w.clamp(-max, max)
+            } else {
+                0.0
+            };
+            c.thrust_ref_n = r.propeller.thrust_free_n(c.omega_ref_rad_s);
+        }
+    }
+
+    /// Sets every rotor's required thrust (the estimator's F) to `share_n`, leaving the speed
+    /// references as they are (a caller's commands carry none).
+    pub(crate) fn require_thrust(&mut self, share_n: f64) {
+        for c in &mut self.commands {
+            c.thrust_req_n = share_n;
         }
     }
 }

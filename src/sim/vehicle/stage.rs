@@ -5,6 +5,7 @@
 use super::insert::BodyInfo;
 use super::rotors::Rotors;
 use crate::aero::GroundEffect;
+use crate::aero::wind::WindSpec;
 use crate::config::vehicle::ControlLoop;
 use crate::config::world::{VehicleEntry, World};
 use crate::error::{Error, Result};
@@ -33,6 +34,43 @@ pub(crate) struct StepCtx<'a> {
     pub(crate) wakes_due: bool,
     /// The largest side reach of any wake, m.
     pub(crate) wake_reach_m: f64,
+}
+
+/// What a vehicle's builder reads of its world: the constants its components keep and its
+/// random streams' seed. The builders see this, never the [`World`].
+pub(crate) struct BuildEnv<'a> {
+    /// Gravity, m/s².
+    pub(crate) gravity_m_s2: f64,
+    /// The physics step, s.
+    pub(crate) dt_s: f64,
+    /// Air density, kg/m³.
+    pub(crate) air_density_kg_m3: f64,
+    /// Height of the ground plane, m.
+    pub(crate) ground_z_m: f64,
+    /// Whether vehicles feel the wakes of those above.
+    pub(crate) downwash: bool,
+    /// The wind, when there is one.
+    pub(crate) wind: Option<&'a WindSpec>,
+    /// The folder the world's relative paths start from.
+    pub(crate) base_dir: &'a std::path::Path,
+    /// The world's seed.
+    pub(crate) seed: u64,
+}
+
+impl<'a> BuildEnv<'a> {
+    /// What `world` gives its vehicles' builders.
+    pub(crate) fn of(world: &'a World) -> Self {
+        Self {
+            gravity_m_s2: world.spec.gravity_m_s2,
+            dt_s: world.spec.dt_s,
+            air_density_kg_m3: world.spec.air_density_kg_m3,
+            ground_z_m: world.spec.ground.height_m,
+            downwash: world.spec.downwash,
+            wind: world.spec.wind.as_ref(),
+            base_dir: world.base_dir(),
+            seed: world.spec.seed,
+        }
+    }
 }
 
 /// Period of the wakes' refresh and of each vehicle's downwash evaluation, s.
@@ -193,9 +231,9 @@ pub(crate) fn control_every(control: &ControlLoop, dt_s: f64) -> u64 {
 }
 
 /// The current-based estimator of a vehicle, on nominal constants (the model's, scaled as the
-/// entry's `[estimator]` says), when enabled.
+/// entry's `[estimator]` says), when enabled. Loading checked that every rotor has He's model
+/// to invert (the world's or the model file's); an entry changed since is refused here.
 pub(crate) fn estimator(
-    world: &World,
     entry: &VehicleEntry,
     rotors: &Rotors,
     arm_m: f64,
@@ -206,15 +244,16 @@ pub(crate) fn estimator(
     }
     let mut nominal = Vec::with_capacity(rotors.len());
     for (spec_r, r) in entry.model.rotors.iter().zip(&rotors.rotors) {
-        // The estimator's model is He's: take Ca, Cb from the rotor's world model, else from
-        // the model file.
         let (ca, cb) = match (r.ground_effect, spec_r.ground_effect) {
             (GroundEffect::He { ca, cb }, _) | (_, GroundEffect::He { ca, cb }) => (ca, cb),
             _ => {
-                return Err(world.invalid_vehicle(
-                    entry.entry_index,
-                    "estimator.enabled",
-                    format!("rotor `{}` has no He model (Ca, Cb) to invert", r.name),
+                return Err(Error::invalid(
+                    &entry.model.sidecar_path,
+                    "rotor.ground_effect",
+                    format!(
+                        "vehicle `{}`: rotor `{}` has no He model (Ca, Cb) for the estimator to invert",
+                        entry.name, r.name
+                    ),
                 ));
             }
         };
