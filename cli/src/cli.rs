@@ -185,19 +185,18 @@ fn coupling(
     tilt_rad: f64,
     csv: bool,
 ) -> anyhow::Result<()> {
+    use dronecoil::io::coupling::{
+        coupling_curve, csv_header, csv_row, terminal_header, terminal_row,
+    };
     let w = World::load(world)?;
     let (a, b, step) = parse_range(gap)?;
     let n = ((b - a) / step + 1e-9).floor() as usize;
     let gaps: Vec<f64> = (0..=n).map(|i| a + step * i as f64).collect();
-    let c = dronecoil::io::coupling::coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
-    let regulated = c.inverter.is_some();
+    let c = coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
+    // The columns of a regulated or an unregulated link, declared once in the library.
+    let columns = c.columns();
     if csv {
-        print!("gap_m,offset_m,tilt_rad,mutual_h,m_sign,k,eta_max,");
-        if regulated {
-            println!("p_load_w,i1_a,v_dc_v,pad_state,eta_chain");
-        } else {
-            println!("optimal_load_ohm,eta_at_load,p_load_w");
-        }
+        println!("{}", csv_header(columns));
     } else {
         let drive = match (c.inverter, c.charger) {
             (Some(inv), Some(ch)) => format!(
@@ -220,71 +219,13 @@ fn coupling(
             c.q2,
             c.frequency_hz,
         );
-        if regulated {
-            println!(
-                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9}",
-                "gap m",
-                "|M| µH",
-                "sign",
-                "|k|",
-                "η_max %",
-                "P_L W",
-                "I1 A",
-                "V_dc V",
-                "pad",
-                "η_chain %"
-            );
-        } else {
-            println!(
-                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>10} {:>9} {:>9}",
-                "gap m", "|M| µH", "sign", "|k|", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
-            );
-        }
+        println!("{}", terminal_header(columns));
     }
     for p in &c.points {
-        let (g, k, em, m) = (p.gap_m, p.k, p.eta_max, p.mutual_h);
-        let sign = if m < 0.0 { -1 } else { 1 };
-        if let Some(s) = p.chain {
-            let eta = p.eta_chain.unwrap_or(0.0);
-            if csv {
-                println!(
-                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{:.4},{:.4},{:.4},{:?},{eta:.6}",
-                    m.abs(),
-                    s.p_battery_in_w,
-                    s.i1_a,
-                    s.v_dc_v,
-                    s.pad_state
-                );
-            } else {
-                println!(
-                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {:>9.2} {:>8.3} {:>8.2} {:>8} {:>9.2}",
-                    m.abs() * 1e6,
-                    em * 100.0,
-                    s.p_battery_in_w,
-                    s.i1_a,
-                    s.v_dc_v,
-                    format!("{:?}", s.pad_state),
-                    eta * 100.0
-                );
-            }
+        if csv {
+            println!("{}", csv_row(columns, p));
         } else {
-            let ro = p.optimal_load_ohm.unwrap_or(f64::NAN);
-            let eta = p.eta_at_load.unwrap_or(f64::NAN);
-            if csv {
-                println!(
-                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{ro:.5},{eta:.6},{:.4}",
-                    m.abs(),
-                    p.p_load_w
-                );
-            } else {
-                println!(
-                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
-                    m.abs() * 1e6,
-                    em * 100.0,
-                    eta * 100.0,
-                    p.p_load_w
-                );
-            }
+            println!("{}", terminal_row(columns, p));
         }
     }
     Ok(())
