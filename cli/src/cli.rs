@@ -4,6 +4,7 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use dronecoil::config::world::World;
+use dronecoil::io::metrics::headline::{KindHeadlines, MULTIROTOR};
 use dronecoil::io::run::{RunOptions, run as run_world};
 use dronecoil::io::sweep::{Sampling, Shard, SweepOptions};
 use std::io::IsTerminal;
@@ -491,60 +492,52 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The metric a sweep's figure shows by default: the first vehicle's height-estimate error
-/// (a bench's mean, Table II's column), or its position tracking.
+/// The metric a sweep's figure shows by default: the first vehicle's kind's figure metric
+/// (`dronecoil::io::metrics::headline`: the mean height-estimate error, Table II's column for a
+/// bench), from the first row that has it; `steps` when no row has.
 fn default_metric(rows: &[dronecoil::io::sweep::SweepRow]) -> String {
-    let keys: Vec<&String> = rows.iter().flat_map(|r| r.metrics.keys()).collect();
-    for want in ["z_est_mean_err_m", "z_est_rmsd_m", "position_track_rmse_m"] {
-        if let Some(k) = keys.iter().find(|k| k.ends_with(&format!(".{want}"))) {
-            return (*k).clone();
-        }
-    }
-    "steps".into()
+    rows.iter()
+        .find_map(|r| {
+            let (prefix, kind) = first_vehicle(r)?;
+            let key = format!("{prefix}.{}", kind.figure);
+            r.metrics.contains_key(&key).then_some(key)
+        })
+        .unwrap_or_else(|| "steps".into())
 }
 
-/// One row of a sweep on the terminal.
+/// A row's first vehicle (its first `<vehicle>.` column) and the headline metrics of its kind,
+/// told from the row's keys.
+fn first_vehicle(r: &dronecoil::io::sweep::SweepRow) -> Option<(String, &'static KindHeadlines)> {
+    let prefix = first_prefix(r)?;
+    let kind = KindHeadlines::of_keys(|k| r.metrics.contains_key(&format!("{prefix}.{k}")))?;
+    Some((prefix, kind))
+}
+
+/// The vehicle of a row's first `<vehicle>.<key>` column (the world's own columns have no dot).
+fn first_prefix(r: &dronecoil::io::sweep::SweepRow) -> Option<String> {
+    (r.metrics.keys()).find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
+}
+
+/// One row of a sweep on the terminal: its overrides, then its first vehicle's headline
+/// metrics.
 fn print_row(r: &dronecoil::io::sweep::SweepRow) {
     let ov: Vec<String> = r
         .overrides
         .iter()
         .map(|(k, v)| format!("{k}={v}"))
         .collect();
-    // Columns of the first vehicle (bench worlds: `bench.`).
-    let prefix = r
-        .metrics
-        .keys()
-        .find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
-        .unwrap_or_default();
-    let m = |k: &str, scale: f64| {
-        r.metrics
-            .get(&format!("{prefix}.{k}"))
-            .filter(|v| v.is_finite())
-            .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
-    };
     let i = r.run;
-    let bench = r
-        .metrics
-        .contains_key(&format!("{prefix}.z_track_max_abs_err_m"));
-    match &r.error {
-        Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
-        None if bench => println!(
-            "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
-            ov.join(" "),
-            m("z_track_max_abs_err_m", 1e3),
-            m("z_est_mean_err_m", 1e3),
-            m("z_est_rmsd_m", 1e3),
-            m("pitch_est_rmsd_rad", 1e3),
-        ),
-        None => println!(
-            "  {i:>3} {}  {prefix}: position track rms {} mm, z est rmsd {} mm, roll/pitch est rmsd {}/{} mrad",
-            ov.join(" "),
-            m("position_track_rmse_m", 1e3),
-            m("z_est_rmsd_m", 1e3),
-            m("roll_est_rmsd_rad", 1e3),
-            m("pitch_est_rmsd_rad", 1e3),
-        ),
+    if let Some(e) = &r.error {
+        println!("  {i:>3} {}  ERROR {e}", ov.join(" "));
+        return;
     }
+    // A row whose keys name no kind shows a multirotor's headlines (as dashes), as before.
+    let (prefix, kind) =
+        first_vehicle(r).unwrap_or_else(|| (first_prefix(r).unwrap_or_default(), &MULTIROTOR));
+    let shown: Vec<String> = (kind.metrics.iter())
+        .map(|h| h.show(r.metrics.get(&format!("{prefix}.{}", h.key)).copied()))
+        .collect();
+    println!("  {i:>3} {}  {prefix}: {}", ov.join(" "), shown.join(", "));
 }
 
 /// `dronecoil sweep-merge`.

@@ -2,6 +2,7 @@
 //! vehicle's, with the keys of its type ([`mod@bench`], [`mod@multirotor`]); accumulated every step.
 
 pub mod bench;
+pub mod headline;
 pub mod multirotor;
 mod stats;
 
