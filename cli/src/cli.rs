@@ -4,6 +4,7 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use dronecoil::config::world::World;
+use dronecoil::io::metrics::headline::{KindHeadlines, MULTIROTOR};
 use dronecoil::io::run::{RunOptions, run as run_world};
 use dronecoil::io::sweep::{Sampling, Shard, SweepOptions};
 use std::io::IsTerminal;
@@ -185,19 +186,18 @@ fn coupling(
     tilt_rad: f64,
     csv: bool,
 ) -> anyhow::Result<()> {
+    use dronecoil::io::coupling::{
+        coupling_curve, csv_header, csv_row, terminal_header, terminal_row,
+    };
     let w = World::load(world)?;
     let (a, b, step) = parse_range(gap)?;
     let n = ((b - a) / step + 1e-9).floor() as usize;
     let gaps: Vec<f64> = (0..=n).map(|i| a + step * i as f64).collect();
-    let c = dronecoil::io::coupling::coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
-    let regulated = c.inverter.is_some();
+    let c = coupling_curve(&w, vehicle, &gaps, offset_m, tilt_rad)?;
+    // The columns of a regulated or an unregulated link, declared once in the library.
+    let columns = c.columns();
     if csv {
-        print!("gap_m,offset_m,tilt_rad,mutual_h,m_sign,k,eta_max,");
-        if regulated {
-            println!("p_load_w,i1_a,v_dc_v,pad_state,eta_chain");
-        } else {
-            println!("optimal_load_ohm,eta_at_load,p_load_w");
-        }
+        println!("{}", csv_header(columns));
     } else {
         let drive = match (c.inverter, c.charger) {
             (Some(inv), Some(ch)) => format!(
@@ -220,71 +220,13 @@ fn coupling(
             c.q2,
             c.frequency_hz,
         );
-        if regulated {
-            println!(
-                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>9}",
-                "gap m",
-                "|M| µH",
-                "sign",
-                "|k|",
-                "η_max %",
-                "P_L W",
-                "I1 A",
-                "V_dc V",
-                "pad",
-                "η_chain %"
-            );
-        } else {
-            println!(
-                "  {:>7} {:>10} {:>4} {:>8} {:>9} {:>10} {:>9} {:>9}",
-                "gap m", "|M| µH", "sign", "|k|", "η_max %", "R_opt Ω", "η(R_L) %", "P_L W"
-            );
-        }
+        println!("{}", terminal_header(columns));
     }
     for p in &c.points {
-        let (g, k, em, m) = (p.gap_m, p.k, p.eta_max, p.mutual_h);
-        let sign = if m < 0.0 { -1 } else { 1 };
-        if let Some(s) = p.chain {
-            let eta = p.eta_chain.unwrap_or(0.0);
-            if csv {
-                println!(
-                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{:.4},{:.4},{:.4},{:?},{eta:.6}",
-                    m.abs(),
-                    s.p_battery_in_w,
-                    s.i1_a,
-                    s.v_dc_v,
-                    s.pad_state
-                );
-            } else {
-                println!(
-                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {:>9.2} {:>8.3} {:>8.2} {:>8} {:>9.2}",
-                    m.abs() * 1e6,
-                    em * 100.0,
-                    s.p_battery_in_w,
-                    s.i1_a,
-                    s.v_dc_v,
-                    format!("{:?}", s.pad_state),
-                    eta * 100.0
-                );
-            }
+        if csv {
+            println!("{}", csv_row(columns, p));
         } else {
-            let ro = p.optimal_load_ohm.unwrap_or(f64::NAN);
-            let eta = p.eta_at_load.unwrap_or(f64::NAN);
-            if csv {
-                println!(
-                    "{g:.4},{offset_m},{tilt_rad},{:.6e},{sign},{k:.6},{em:.6},{ro:.5},{eta:.6},{:.4}",
-                    m.abs(),
-                    p.p_load_w
-                );
-            } else {
-                println!(
-                    "  {g:>7.3} {:>10.4} {sign:>4} {k:>8.4} {:>9.3} {ro:>10.4} {:>9.3} {:>9.2}",
-                    m.abs() * 1e6,
-                    em * 100.0,
-                    eta * 100.0,
-                    p.p_load_w
-                );
-            }
+            println!("{}", terminal_row(columns, p));
         }
     }
     Ok(())
@@ -550,60 +492,52 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The metric a sweep's figure shows by default: the first vehicle's height-estimate error
-/// (a bench's mean, Table II's column), or its position tracking.
+/// The metric a sweep's figure shows by default: the first vehicle's kind's figure metric
+/// (`dronecoil::io::metrics::headline`: the mean height-estimate error, Table II's column for a
+/// bench), from the first row that has it; `steps` when no row has.
 fn default_metric(rows: &[dronecoil::io::sweep::SweepRow]) -> String {
-    let keys: Vec<&String> = rows.iter().flat_map(|r| r.metrics.keys()).collect();
-    for want in ["z_est_mean_err_m", "z_est_rmsd_m", "position_track_rmse_m"] {
-        if let Some(k) = keys.iter().find(|k| k.ends_with(&format!(".{want}"))) {
-            return (*k).clone();
-        }
-    }
-    "steps".into()
+    rows.iter()
+        .find_map(|r| {
+            let (prefix, kind) = first_vehicle(r)?;
+            let key = format!("{prefix}.{}", kind.figure);
+            r.metrics.contains_key(&key).then_some(key)
+        })
+        .unwrap_or_else(|| "steps".into())
 }
 
-/// One row of a sweep on the terminal.
+/// A row's first vehicle (its first `<vehicle>.` column) and the headline metrics of its kind,
+/// told from the row's keys.
+fn first_vehicle(r: &dronecoil::io::sweep::SweepRow) -> Option<(String, &'static KindHeadlines)> {
+    let prefix = first_prefix(r)?;
+    let kind = KindHeadlines::of_keys(|k| r.metrics.contains_key(&format!("{prefix}.{k}")))?;
+    Some((prefix, kind))
+}
+
+/// The vehicle of a row's first `<vehicle>.<key>` column (the world's own columns have no dot).
+fn first_prefix(r: &dronecoil::io::sweep::SweepRow) -> Option<String> {
+    (r.metrics.keys()).find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
+}
+
+/// One row of a sweep on the terminal: its overrides, then its first vehicle's headline
+/// metrics.
 fn print_row(r: &dronecoil::io::sweep::SweepRow) {
     let ov: Vec<String> = r
         .overrides
         .iter()
         .map(|(k, v)| format!("{k}={v}"))
         .collect();
-    // Columns of the first vehicle (bench worlds: `bench.`).
-    let prefix = r
-        .metrics
-        .keys()
-        .find_map(|k| k.split_once('.').map(|(p, _)| p.to_string()))
-        .unwrap_or_default();
-    let m = |k: &str, scale: f64| {
-        r.metrics
-            .get(&format!("{prefix}.{k}"))
-            .filter(|v| v.is_finite())
-            .map_or("—".to_string(), |v| format!("{:.3}", v * scale))
-    };
     let i = r.run;
-    let bench = r
-        .metrics
-        .contains_key(&format!("{prefix}.z_track_max_abs_err_m"));
-    match &r.error {
-        Some(e) => println!("  {i:>3} {}  ERROR {e}", ov.join(" ")),
-        None if bench => println!(
-            "  {i:>3} {}  z track max {} mm, z est mean err {} mm, rmsd {} mm, pitch est rmsd {} mrad",
-            ov.join(" "),
-            m("z_track_max_abs_err_m", 1e3),
-            m("z_est_mean_err_m", 1e3),
-            m("z_est_rmsd_m", 1e3),
-            m("pitch_est_rmsd_rad", 1e3),
-        ),
-        None => println!(
-            "  {i:>3} {}  {prefix}: position track rms {} mm, z est rmsd {} mm, roll/pitch est rmsd {}/{} mrad",
-            ov.join(" "),
-            m("position_track_rmse_m", 1e3),
-            m("z_est_rmsd_m", 1e3),
-            m("roll_est_rmsd_rad", 1e3),
-            m("pitch_est_rmsd_rad", 1e3),
-        ),
+    if let Some(e) = &r.error {
+        println!("  {i:>3} {}  ERROR {e}", ov.join(" "));
+        return;
     }
+    // A row whose keys name no kind shows a multirotor's headlines (as dashes), as before.
+    let (prefix, kind) =
+        first_vehicle(r).unwrap_or_else(|| (first_prefix(r).unwrap_or_default(), &MULTIROTOR));
+    let shown: Vec<String> = (kind.metrics.iter())
+        .map(|h| h.show(r.metrics.get(&format!("{prefix}.{}", h.key)).copied()))
+        .collect();
+    println!("  {i:>3} {}  {prefix}: {}", ov.join(" "), shown.join(", "));
 }
 
 /// `dronecoil sweep-merge`.
