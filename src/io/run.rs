@@ -28,7 +28,7 @@ pub struct RunOptions {
     /// The `.rrd` recording to write.
     pub record: Option<PathBuf>,
     /// Stream the recording to the viewer listening at this gRPC URL
-    /// (`rerun+http://HOST:PORT/proxy`; [`crate::io::record::DEFAULT_VIEWER_URL`] for one on
+    /// (`rerun+http://HOST:PORT/proxy`; `crate::io::record::DEFAULT_VIEWER_URL` for one on
     /// this machine). With nothing listening there the run is refused before it starts. Needs
     /// the `rerun` feature.
     pub connect: Option<String>,
