@@ -38,9 +38,9 @@
 //! - **A simulation by hand.** [`Simulation::new`], then [`Simulation::step`] (one physics
 //!   step of [`Simulation::dt_s`], default 1 ms). Look a vehicle up once with
 //!   [`Simulation::vehicle_id`] and use its [`VehicleId`] each step: read it with
-//!   [`Simulation::vehicle_by_id`] (its sample: pose, rates, rotor speeds and currents, the
-//!   link, the battery), fly it to a [`sim::MultirotorSetpoint`] or [`sim::BenchSetpoint`],
-//!   or close your own loop with [`Simulation::command_rotor_speeds`] (rad/s) or
+//!   [`Simulation::vehicle_by_id`] (its sample, grouped: truth, reference, estimate, energy,
+//!   air, navigation, rotors, link), fly it to a [`sim::MultirotorSetpoint`] or
+//!   [`sim::BenchSetpoint`], or close your own loop with [`Simulation::command_rotor_speeds`] (rad/s) or
 //!   [`Simulation::command_rotor_thrusts`] (N). Each command also takes the vehicle's name,
 //!   looked up at every call.
 //! - **Errors.** Every fallible call returns [`Result`]; an [`Error`] names the file, line and
@@ -60,7 +60,7 @@
 //! }
 //! let q = sim.vehicle_by_id(id).and_then(|v| v.as_multirotor()).expect("a multirotor");
 //! let s = q.sample();
-//! println!("z = {:.3} m, drawing {:.1} W", s.position_m[2], s.power_draw_w);
+//! println!("z = {:.3} m, drawing {:.1} W", s.truth.position_m[2], s.energy.power_draw_w);
 //! # Ok::<(), Error>(())
 //! ```
 //!

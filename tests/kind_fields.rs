@@ -201,3 +201,26 @@ fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
         }
     }
 }
+
+#[test]
+fn a_multirotor_model_with_its_hubs_on_one_line_is_refused_at_load() {
+    let models = common::root().join("models");
+    let urdf = std::fs::read_to_string(models.join("quadrotor.urdf")).expect("urdf");
+    let sidecar = std::fs::read_to_string(models.join("quadrotor.toml")).expect("sidecar");
+    // Every hub moved onto the body's x axis.
+    let on_x = urdf
+        .replace(" 0.1767767 0.03\"", " 0 0.03\"")
+        .replace(" -0.1767767 0.03\"", " 0 0.03\"");
+    assert_ne!(on_x, urdf, "the hubs' origins are in the file");
+    let path = models.join("quadrotor.urdf");
+    dronecoil::config::model::Model::from_sources(&path, &urdf, &sidecar)
+        .expect("the shipped quadrotor loads");
+    match dronecoil::config::model::Model::from_sources(&path, &on_x, &sidecar) {
+        Err(Error::Invalid { field, message, .. }) => {
+            assert_eq!(field, "rotor", "{message}");
+            assert!(message.contains("one line"), "{message}");
+        }
+        Err(e) => panic!("refused, but not as an invalid field: {e}"),
+        Ok(_) => panic!("a multirotor that cannot roll and pitch independently was accepted"),
+    }
+}

@@ -17,7 +17,8 @@ use rand_chacha::ChaCha8Rng;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-/// Mutations per file (30 files: 2,400 inputs, plus the `--set` values).
+/// Mutations per shipped file (80 for each world, model, coil and vehicle file, plus the
+/// `--set` values: the test prints the total).
 const PER_FILE: usize = 80;
 const SET_CASES: usize = 240;
 

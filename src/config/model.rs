@@ -296,6 +296,24 @@ impl Model {
                         ),
                     ));
                 }
+                // Thrust, roll and pitch torque are independent only with hubs off one line (the
+                // rank of [1, y, −x] over the rotors, which no choice of centre of mass changes).
+                let mut a = rapier3d::na::DMatrix::<f64>::zeros(3, self.rotors.len());
+                for (i, r) in self.rotors.iter().enumerate() {
+                    let hub = self.frames.get(&r.link).map(|(_, p)| p.translation.vector);
+                    let (x, y) = hub.map_or((0.0, 0.0), |t| (t.x, t.y));
+                    a[(0, i)] = 1.0;
+                    a[(1, i)] = y;
+                    a[(2, i)] = -x;
+                }
+                if a.rank(1e-9) < 3 {
+                    return Err(side_err(
+                        "rotor".into(),
+                        "the rotor hubs lie on one line (seen from above): the rotors cannot \
+                         produce thrust, roll and pitch torque independently"
+                            .into(),
+                    ));
+                }
             }
         }
         if self.rotors.is_empty() {
