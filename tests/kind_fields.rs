@@ -224,3 +224,33 @@ fn a_multirotor_model_with_its_hubs_on_one_line_is_refused_at_load() {
         Ok(_) => panic!("a multirotor that cannot roll and pitch independently was accepted"),
     }
 }
+
+#[test]
+fn a_missing_coil_file_is_refused_at_load_at_the_field_that_names_it() {
+    let src = std::fs::read_to_string(common::root().join("worlds/quad_hover_pad.toml"))
+        .expect("the shipped world");
+    for (file, field) in [
+        ("paper_rx.toml", "vehicle.quad.receiver.file"),
+        ("paper_tx.toml", "coil.transmitter[0].file"),
+    ] {
+        let bad = src.replace(file, "no_such_coil.toml");
+        assert_ne!(bad, src, "{file} is named in the world");
+        match load(&bad) {
+            Err(Error::Invalid {
+                line,
+                field: f,
+                message,
+                ..
+            }) => {
+                assert_eq!(f, field, "{message}");
+                assert_eq!(
+                    line,
+                    Some(line_of(&bad, "file = \"../models/coils/no_such"))
+                );
+                assert!(message.contains("no_such_coil.toml"), "{message}");
+            }
+            Err(e) => panic!("{field}: refused, but not as an invalid field: {e}"),
+            Ok(_) => panic!("{field}: a missing coil file was accepted"),
+        }
+    }
+}

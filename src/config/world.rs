@@ -465,7 +465,39 @@ impl World {
         };
         world.validate()?;
         world.vehicles = world.expand()?;
+        world.read_coils()?;
         Ok(world)
+    }
+
+    /// Reads every coil file the world names — the pads' and the receivers' — so that a
+    /// missing or malformed one is refused at load (the world's field that names it, or the coil
+    /// file's own line), never when the simulation is built. Each is parsed once per process
+    /// (the simulation's build takes the same parse).
+    fn read_coils(&self) -> Result<()> {
+        let read = |file: &Path, at: &dyn Fn(String) -> Error| {
+            let path = self.base_dir().join(file);
+            crate::wpt::coil::Coil::load_shared(&path)
+                .map(drop)
+                .map_err(|e| match e {
+                    Error::Io { path: p, cause } if p == path => {
+                        at(format!("cannot read {}: {cause}", p.display()))
+                    }
+                    e => e,
+                })
+        };
+        if let Some(c) = &self.spec.coil {
+            for (i, t) in c.transmitter.iter().enumerate() {
+                read(&t.file, &|m| {
+                    self.invalid(&format!("coil.transmitter[{i}].file"), m)
+                })?;
+            }
+        }
+        for (i, v) in self.spec.vehicles.iter().enumerate() {
+            if let (Some(r), Some(_)) = (&v.receiver, &self.spec.coil) {
+                read(&r.file, &|m| self.invalid_vehicle(i, "receiver.file", m))?;
+            }
+        }
+        Ok(())
     }
 
     /// The folder paths inside the world are relative to.
