@@ -254,3 +254,34 @@ fn a_missing_coil_file_is_refused_at_load_at_the_field_that_names_it() {
         }
     }
 }
+
+#[test]
+fn a_pad_or_inverter_value_out_of_range_is_refused_at_load() {
+    let src = std::fs::read_to_string(common::root().join("worlds/quad_hover_pad.toml"))
+        .expect("the shipped world");
+    for (from, to, field, key) in [
+        (
+            "housing_thickness_m = 0.03",
+            "housing_thickness_m = -0.03",
+            "coil.transmitter[0].housing_thickness_m",
+            "housing_thickness_m",
+        ),
+        (
+            "current_limit_a = 10.0",
+            "current_limit_a = 0.0",
+            "coil.inverter.current_limit_a",
+            "current_limit_a",
+        ),
+    ] {
+        let bad = src.replacen(from, to, 1);
+        assert_ne!(bad, src, "{from} is in the world");
+        match load(&bad) {
+            Err(Error::Invalid { line, field: f, .. }) => {
+                assert_eq!(f, field);
+                assert_eq!(line, Some(line_of(&bad, key)));
+            }
+            Err(e) => panic!("{field}: refused, but not as an invalid field: {e}"),
+            Ok(_) => panic!("{field}: an out-of-range value was accepted"),
+        }
+    }
+}

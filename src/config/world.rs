@@ -609,6 +609,9 @@ impl World {
             }
             return Err(e);
         }
+        if let Some(c) = &s.coil {
+            c.validate(&|f, m| self.invalid(f, m))?;
+        }
         for (i, v) in s.vehicles.iter().enumerate() {
             let invalid = |f: &str, m: String| self.invalid_vehicle(i, f, m);
             let facts = super::validate::WorldFacts {

@@ -139,12 +139,7 @@ impl Simulation {
     pub fn new(world: &World) -> Result<Self> {
         let mut physics = physics_world(world);
         let pads = match &world.spec.coil {
-            Some(c) => Some(Pads::build(
-                c,
-                world.base_dir(),
-                world.spec.dt_s,
-                &|f, m| world.invalid(f, m),
-            )?),
+            Some(c) => Some(Pads::build(c, world.base_dir(), world.spec.dt_s)?),
             None => None,
         };
         let scene = Scene::build(&world.spec, pads.as_ref(), &mut physics.colliders);

@@ -367,14 +367,11 @@ fn iso_rpy(t: [f64; 3], rpy: [f64; 3]) -> Isometry3<f64> {
     )
 }
 
-impl Pads {
-    /// Builds the world's pads (coil files resolved against `world_dir`); `err` names a field.
-    pub fn build(
-        spec: &CoilWorldSpec,
-        world_dir: &Path,
-        dt_s: f64,
-        err: &dyn Fn(&str, String) -> Error,
-    ) -> Result<Self> {
+impl CoilWorldSpec {
+    /// Checks the settings and each pad's values; `err` names a field (`coil.…`). A world runs
+    /// this at load, so that [`Pads::build`] cannot fail on them.
+    pub(crate) fn validate(&self, err: &dyn Fn(&str, String) -> Error) -> Result<()> {
+        let spec = self;
         let pos = |f: &str, v: f64| crate::util::check::positive(v).map_err(|m| err(f, m));
         pos("coil.coupling_rate_hz", spec.coupling_rate_hz)?;
         crate::util::check::non_negative(spec.k_on).map_err(|m| err("coil.k_on", m))?;
@@ -402,17 +399,12 @@ impl Pads {
                 ));
             }
         }
-        let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
-        let mut pads = Vec::with_capacity(spec.transmitter.len());
         for (i, t) in spec.transmitter.iter().enumerate() {
             let f = |k: &str| format!("coil.transmitter[{i}].{k}");
-            let voltage_v = match (t.drive_voltage_v, spec.inverter.is_some()) {
-                (Some(v), _) => {
-                    crate::util::check::non_negative(v)
-                        .map_err(|m| err(&f("drive_voltage_v"), m))?;
-                    v
-                }
-                (None, true) => 0.0,
+            match (t.drive_voltage_v, spec.inverter.is_some()) {
+                (Some(v), _) => crate::util::check::non_negative(v)
+                    .map_err(|m| err(&f("drive_voltage_v"), m))?,
+                (None, true) => {}
                 (None, false) => {
                     return Err(err(
                         &f("drive_voltage_v"),
@@ -421,28 +413,11 @@ impl Pads {
                             .into(),
                     ));
                 }
-            };
+            }
             pos(&f("housing_thickness_m"), t.housing_thickness_m)?;
             if t.center_m.iter().any(|v| !v.is_finite()) || !t.yaw_rad.is_finite() {
                 return Err(err(&f("center_m"), "must be finite".into()));
             }
-            let path = world_dir.join(&t.file);
-            let coil = match coils.get(&path) {
-                Some(c) => c.clone(),
-                None => {
-                    let c = Coil::load_shared(&path)?;
-                    coils.insert(path.clone(), c.clone());
-                    c
-                }
-            };
-            pads.push(Pad {
-                name: t.name.clone(),
-                coil,
-                coil_path: path,
-                world_from_pad: iso_rpy(t.center_m, [0.0, 0.0, t.yaw_rad]),
-                voltage_v,
-                housing_thickness_m: t.housing_thickness_m,
-            });
         }
         if let Some(inv) = &spec.inverter {
             for (k, v) in [
@@ -467,6 +442,36 @@ impl Pads {
                     format!("must be in [0, coil.k_on = {}], got {k_off}", spec.k_on),
                 ));
             }
+        }
+        Ok(())
+    }
+}
+
+impl Pads {
+    /// Builds the world's pads (coil files resolved against `world_dir`) from a spec its world
+    /// checked at load ([`CoilWorldSpec::validate`]); only reading a coil file can fail here.
+    pub fn build(spec: &CoilWorldSpec, world_dir: &Path, dt_s: f64) -> Result<Self> {
+        let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
+        let mut pads = Vec::with_capacity(spec.transmitter.len());
+        for t in &spec.transmitter {
+            let path = world_dir.join(&t.file);
+            let coil = match coils.get(&path) {
+                Some(c) => c.clone(),
+                None => {
+                    let c = Coil::load_shared(&path)?;
+                    coils.insert(path.clone(), c.clone());
+                    c
+                }
+            };
+            pads.push(Pad {
+                name: t.name.clone(),
+                coil,
+                coil_path: path,
+                world_from_pad: iso_rpy(t.center_m, [0.0, 0.0, t.yaw_rad]),
+                // A regulated pad's voltage is its inverter's to set.
+                voltage_v: t.drive_voltage_v.unwrap_or(0.0),
+                housing_thickness_m: t.housing_thickness_m,
+            });
         }
         let n = pads.len();
         let mut cross_h = vec![0.0; n * n];
