@@ -61,6 +61,20 @@ pub enum Error {
         /// The names that exist.
         known: Vec<String>,
     },
+    /// An override of a world (`--set KEY=VALUE`, or a key of Python's `overrides`) that the
+    /// world refuses: the override as the user gave it, and why — never a line of the file it
+    /// did not touch.
+    #[error("{path}: override `{key}={value}`: {message}")]
+    Override {
+        /// The world file overridden.
+        path: PathBuf,
+        /// The dotted key as given.
+        key: String,
+        /// The value as given.
+        value: String,
+        /// Why the world refuses it (with a suggestion for a misspelt key).
+        message: String,
+    },
     /// The simulation produced a non-finite or out-of-limit state and was stopped.
     #[error("simulation diverged at t = {t_s:.4} s: {body} {quantity} = {value}")]
     Diverged {
@@ -133,7 +147,7 @@ pub enum Error {
 
 /// `; did you mean `x`?` for the known name closest to `name`, when one is close (a typo: at
 /// most a third of its characters, and at most 3, edited away); empty otherwise.
-fn did_you_mean(name: &str, known: &[String]) -> String {
+pub(crate) fn did_you_mean(name: &str, known: &[String]) -> String {
     let limit = (name.chars().count() / 3).clamp(1, 3);
     known
         .iter()

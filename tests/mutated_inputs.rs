@@ -184,8 +184,16 @@ fn step_briefly(w: &World) -> Result<(), Error> {
 /// the time, body and quantity instead, and a fault in a `--set` names the `--set`.
 fn well_formed(e: &Error, tree: &Path) -> Result<(), String> {
     let msg = e.to_string();
-    if matches!(e, Error::Diverged { .. }) || msg.contains("(in --set)") {
+    if matches!(e, Error::Diverged { .. }) {
         return Ok(());
+    }
+    if let Error::Override { path, key, .. } = e {
+        // An override's error names the override as given (the file did not write it).
+        return if path.starts_with(tree) && msg.contains(&format!("override `{key}=")) {
+            Ok(())
+        } else {
+            Err(format!("does not name the file and the override: {msg}"))
+        };
     }
     let tree = tree.display().to_string();
     let Some(at) = msg.find(&tree) else {

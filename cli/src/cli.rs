@@ -64,6 +64,9 @@ enum Command {
     Check {
         /// The world file.
         world: PathBuf,
+        /// Override any world key by its dotted path, as `run --set` does.
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
     },
     /// Run the cartesian product of overrides of a world in parallel (or this machine's shard
     /// of it); one row per run in DIR/sweep.csv.
@@ -849,8 +852,8 @@ pub fn run() -> anyhow::Result<()> {
             csv,
         } => coupling(&world, vehicle.as_deref(), &gap, offset_m, tilt_rad, csv)?,
         Command::Cache { clear } => cache(clear)?,
-        Command::Check { world } => {
-            let w = load(&world, &[])?;
+        Command::Check { world, set } => {
+            let w = load(&world, &parse_set(&set)?)?;
             warn(&w);
             // Building the simulation checks names and the rapier model as well.
             dronecoil::sim::Simulation::new(&w)?;

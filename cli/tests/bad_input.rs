@@ -239,6 +239,27 @@ fn vehicle_names_must_be_unique_and_set_names_known_vehicles() {
         !ok && err.contains("qaud") && err.contains("known: quad"),
         "{err}"
     );
+    // An override the world refuses is named as the user gave it, with the closest key or
+    // value, never at a line of the file it did not write; `check` takes `--set` too.
+    for (set, hint) in [
+        (
+            "vehicle.quad.control.feedbak=estimate",
+            "did you mean `feedback`?",
+        ),
+        (
+            "vehicle.quad.control.feedback=estimat",
+            "did you mean `estimate`?",
+        ),
+    ] {
+        let (ok, err) = dronecoil(&["check", &w, "--set", set]);
+        assert!(!ok, "{set} accepted");
+        assert!(
+            err.contains(&format!("one.toml: override `{set}`: ")) && err.contains(hint),
+            "{err}"
+        );
+    }
+    let (ok, err) = dronecoil(&["check", &w, "--set", "vehicle.quad.count=2"]);
+    assert!(ok, "{err}");
     let out = dir.path().join("out");
     let (ok, err) = dronecoil(&[
         "run",

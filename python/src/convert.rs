@@ -58,7 +58,9 @@ pub fn error(e: Error) -> PyErr {
             (Some(path.clone()), Some(*line))
         }
         Error::Invalid { path, line, .. } => (Some(path.clone()), *line),
-        Error::Io { path, .. } | Error::UnknownName { path, .. } => (Some(path.clone()), None),
+        Error::Io { path, .. } | Error::UnknownName { path, .. } | Error::Override { path, .. } => {
+            (Some(path.clone()), None)
+        }
         _ => (None, None),
     };
     let err = match leaf {
@@ -66,6 +68,7 @@ pub fn error(e: Error) -> PyErr {
         | Error::Urdf { .. }
         | Error::Invalid { .. }
         | Error::UnknownName { .. }
+        | Error::Override { .. }
         | Error::Io { .. } => WorldError::new_err(message),
         Error::Diverged { .. } | Error::Battery { .. } | Error::Interrupted { .. } => {
             SimulationError::new_err(message)

@@ -34,6 +34,17 @@ def test_an_override_of_an_unknown_vehicle_lists_the_known_ones(root):
         )
 
 
+def test_a_misspelt_override_is_named_as_given_with_the_closest_key(root):
+    with pytest.raises(dronecoil.WorldError, match="did you mean `feedback`") as e:
+        dronecoil.World.load(
+            root / "worlds" / "bench_hover_pitch.toml",
+            {"vehicle.bench.control.feedbak": "estimate"},
+        )
+    assert "override `vehicle.bench.control.feedbak=" in str(e.value)
+    # Not a line of the file, which the override did not write.
+    assert e.value.line is None
+
+
 def test_commands_to_an_unknown_vehicle_or_the_wrong_rotor_count_raise(root):
     sim = dronecoil.Simulation(dronecoil.World.load(root / "worlds" / "pad_hover.toml"))
     with pytest.raises(dronecoil.CommandError, match="quad"):

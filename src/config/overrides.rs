@@ -62,7 +62,7 @@ fn apply_one(path: &Path, doc: &mut DocumentMut, key: &str, raw: &str) -> Result
         else {
             return Err(Error::UnknownName {
                 path: path.to_path_buf(),
-                kind: "vehicle (in --set)",
+                kind: "vehicle",
                 name: name.to_string(),
                 known,
             });
@@ -97,6 +97,24 @@ fn apply_one(path: &Path, doc: &mut DocumentMut, key: &str, raw: &str) -> Result
         }
     }
     Ok(())
+}
+
+/// Why the world refuses the override of `key`, from the error it gives, without the file's
+/// line (which the override did not write).
+pub(crate) fn reason(key: &str, e: Error) -> String {
+    match e {
+        Error::Toml { message, .. } => message,
+        Error::Invalid { field, message, .. } if field == key => message,
+        Error::Invalid { field, message, .. } => format!("`{field}`: {message}"),
+        Error::UnknownName {
+            kind, name, known, ..
+        } => format!(
+            "unknown {kind} `{name}` (known: {}){}",
+            known.join(", "),
+            crate::error::did_you_mean(&name, &known)
+        ),
+        e => e.to_string(),
+    }
 }
 
 #[cfg(test)]

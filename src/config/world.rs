@@ -352,20 +352,44 @@ impl World {
         Self::from_source_with_overrides(path, source.to_string(), &[])
     }
 
-    /// [`Self::from_source`] with `key=value` overrides.
+    /// [`Self::from_source`] with `key=value` overrides. A world the overrides make invalid is
+    /// an [`Error::Override`] naming the first override that does (the file alone loads).
     pub fn from_source_with_overrides(
         path: &Path,
         src: String,
         overrides: &[(String, String)],
     ) -> Result<Self> {
-        let source = if overrides.is_empty() {
-            src
-        } else {
-            super::overrides::apply(path, &src, overrides)?
+        let load = |overrides: &[(String, String)]| -> Result<Self> {
+            let source = if overrides.is_empty() {
+                src.clone()
+            } else {
+                super::overrides::apply(path, &src, overrides)?
+            };
+            refuse_legacy_form(path, &source)?;
+            let spec: WorldSpec = toml_util::from_str(path, &source)?;
+            Self::build(path.to_path_buf(), source, spec)
         };
-        refuse_legacy_form(path, &source)?;
-        let spec: WorldSpec = toml_util::from_str(path, &source)?;
-        Self::build(path.to_path_buf(), source, spec)
+        let e = match load(overrides) {
+            Ok(w) => return Ok(w),
+            Err(e) => e,
+        };
+        if overrides.is_empty() || load(&[]).is_err() {
+            // The file's own mistake, where the file has it.
+            return Err(e);
+        }
+        // The first override whose prefix fails is the one at fault (with those before it).
+        for k in 0..overrides.len() {
+            if let Err(ek) = load(&overrides[..=k]) {
+                let (key, value) = &overrides[k];
+                return Err(Error::Override {
+                    path: path.to_path_buf(),
+                    key: key.clone(),
+                    value: value.clone(),
+                    message: super::overrides::reason(key, ek),
+                });
+            }
+        }
+        Err(e)
     }
 
     /// A world from a spec built in code; model and coil paths are resolved against `base_dir`.

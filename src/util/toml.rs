@@ -28,9 +28,34 @@ pub(crate) fn from_str<T: DeserializeOwned>(path: &Path, src: &str) -> Result<T>
             path: path.to_path_buf(),
             line,
             column,
-            message: e.message().trim().to_string(),
+            message: with_suggestion(e.message().trim()),
         }
     })
+}
+
+/// Serde's `unknown field `x`, expected one of `a`, `b`` (or `unknown variant`) with
+/// `; did you mean `a`?` when one of the expected names is close to `x`.
+pub(crate) fn with_suggestion(message: &str) -> String {
+    let quoted = |s: &str| -> Vec<String> {
+        s.split('`')
+            .skip(1)
+            .step_by(2)
+            .map(str::to_string)
+            .collect()
+    };
+    let Some(rest) = message
+        .strip_prefix("unknown field ")
+        .or_else(|| message.strip_prefix("unknown variant "))
+    else {
+        return message.to_string();
+    };
+    let Some((name, expected)) = rest.split_once(", expected") else {
+        return message.to_string();
+    };
+    let (Some(name), known) = (quoted(name).into_iter().next(), quoted(expected)) else {
+        return message.to_string();
+    };
+    format!("{message}{}", crate::error::did_you_mean(&name, &known))
 }
 
 /// Best-effort 1-based line of the key that a dotted path (`control.rate_hz`, `rotor[1].c_f`)
@@ -66,4 +91,20 @@ pub(crate) fn locate(src: &str, dotted: &str) -> Option<usize> {
         }
     }
     span.map(|s| line_col(src, s.start).0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_unknown_field_close_to_a_known_one_is_suggested() {
+        let m = "unknown field `feedbak`, expected one of `rate_hz`, `feedback`";
+        assert_eq!(with_suggestion(m), format!("{m}; did you mean `feedback`?"));
+        let far = "unknown field `zzzzzz`, expected one of `rate_hz`, `feedback`";
+        assert_eq!(with_suggestion(far), far);
+        let variant = "unknown variant `estimat`, expected one of `truth`, `estimate`, `ekf`";
+        assert!(with_suggestion(variant).ends_with("did you mean `estimate`?"));
+        assert_eq!(with_suggestion("invalid type"), "invalid type");
+    }
 }
