@@ -88,6 +88,14 @@
 //! | entry | [`prelude`]: the first program's imports |
 #![warn(missing_docs)]
 
+// The README's and the guide's Rust snippets, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeSnippets;
+#[cfg(doctest)]
+#[doc = include_str!("../docs/guide/src/library.md")]
+struct LibraryChapterSnippets;
+
 pub mod aero;
 pub mod batch;
 pub mod config;

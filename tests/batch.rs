@@ -99,7 +99,7 @@ fn an_independent_copy_steps_bit_for_bit_like_its_world_alone() {
         b.step(Some(&actions)).expect("a step");
         for (i, sim) in alone.iter_mut().enumerate() {
             let r = b.rotors();
-            sim.command_rotor_speeds_at(0, &actions[i * r..(i + 1) * r])
+            sim.command_rotor_speeds(first(sim), &actions[i * r..(i + 1) * r])
                 .expect("a command");
             for _ in 0..substeps {
                 sim.step().expect("a step");
@@ -171,7 +171,7 @@ fn a_packed_copy_steps_like_its_world_alone_within_f32_resolution() {
     for _ in 0..20 {
         packed.step(Some(&actions)).expect("a step");
         for (i, sim) in alone.iter_mut().enumerate() {
-            sim.command_rotor_speeds_at(0, &actions[i * r..(i + 1) * r])
+            sim.command_rotor_speeds(first(sim), &actions[i * r..(i + 1) * r])
                 .expect("a command");
             for _ in 0..substeps {
                 sim.step().expect("a step");
@@ -531,7 +531,7 @@ fn a_step_and_an_observation_allocate_nothing_beyond_the_simulations_own() {
             let before = allocations();
             for _ in 0..k {
                 for i in 0..n {
-                    sim.command_rotor_speeds_at(i, &actions[i * r..(i + 1) * r])
+                    sim.command_rotor_speeds(nth(&sim, i), &actions[i * r..(i + 1) * r])
                         .expect("a command");
                 }
                 sim.step().expect("a step");
@@ -546,4 +546,16 @@ fn a_step_and_an_observation_allocate_nothing_beyond_the_simulations_own() {
             "packed {packed}: {ours} allocations, alone {alone}"
         );
     }
+}
+
+/// The handle of a simulation's first vehicle.
+fn first(sim: &dronecoil::Simulation) -> dronecoil::VehicleId {
+    nth(sim, 0)
+}
+
+/// The handle of a simulation's `i`-th vehicle.
+fn nth(sim: &dronecoil::Simulation, i: usize) -> dronecoil::VehicleId {
+    sim.vehicle_ids()
+        .nth(i)
+        .expect("the vehicle is in the simulation")
 }

@@ -37,7 +37,8 @@ impl Member {
         }
         let t0 = self.sim.time_s();
         if let Some(w) = omega_rad_s {
-            self.sim.command_rotor_speeds_at(vehicle, w)?;
+            self.sim
+                .command_rotor_speeds(crate::sim::VehicleId::from_index(vehicle), w)?;
         }
         for _ in 0..n {
             self.sim.step()?;

@@ -124,7 +124,8 @@ impl Packed {
         if let Some(flat) = actions {
             for (i, row) in flat.chunks(rotors.max(1)).enumerate() {
                 let k = self.index(i);
-                self.sim.command_rotor_speeds_at(k, row)?;
+                self.sim
+                    .command_rotor_speeds(crate::sim::VehicleId::from_index(k), row)?;
             }
         }
         let t0 = self.sim.time_s();

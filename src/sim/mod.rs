@@ -68,7 +68,7 @@ pub struct Simulation {
 pub struct VehicleId(u32);
 
 impl VehicleId {
-    fn from_index(index: usize) -> Self {
+    pub(crate) fn from_index(index: usize) -> Self {
         // A world's vehicles are far fewer than 2³²; an index past it saturates and is refused
         // as out of range.
         Self(u32::try_from(index).unwrap_or(u32::MAX))
@@ -430,13 +430,6 @@ impl Simulation {
             )),
             None => Ok(()),
         }
-    }
-
-    /// [`Self::command_rotor_speeds`] for the vehicle at `index` in [`Self::vehicles`] (the
-    /// index form, for a batch that holds its vehicles by position; a [`VehicleId`] is the
-    /// typed one).
-    pub fn command_rotor_speeds_at(&mut self, index: usize, omega_ref_rad_s: &[f64]) -> Result<()> {
-        self.command_rotor_speeds(VehicleId::from_index(index), omega_ref_rad_s)
     }
 
     /// External control by thrust: each rotor's speed reference is the one that gives the

@@ -3,9 +3,10 @@
 //! with any number of rotors). Each is made of components that own their state — its rotors
 //! (with their commands), energy, and for a multirotor its autopilot, current heights,
 //! navigation, air and faults — and runs the stages sense, estimate, control, actuate, energy
-//! over them, writing its sample (an output, grouped: truth, reference, estimate, energy, air,
-//! navigation, rotors, link). This module holds the dispatch; `stage` what the vehicles share
-//! (the step context, the control modes, the receiver mount, the divergence check).
+//! over them, writing its sample (what was sensed and what the step reports, grouped: truth,
+//! reference, estimate, energy, air, navigation, rotors, link). This module holds the
+//! dispatch; `stage` what the vehicles share (the step context, the control modes, the
+//! receiver mount, the divergence check).
 
 pub mod bench;
 pub mod energy;

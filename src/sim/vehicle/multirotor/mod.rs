@@ -4,7 +4,8 @@
 //! current-based heights (estimator and plane fit), the navigation sensors and filter, the
 //! energy (pack and receiver), the air it flies in (wind, wakes, drag) and its injected faults.
 //! Each component owns its state; this file builds them and runs the step's stages over them
-//! in order, and writes the [`MultirotorSample`] (an output, which no stage reads back).
+//! in order. The [`MultirotorSample`] is what sense measured (read by the step's estimate and
+//! control) and what the step reports; commands, filters and the pack live in the components.
 
 mod air;
 mod autopilot;

@@ -1,7 +1,8 @@
 //! What a multirotor reports at each sample, grouped by where it comes from: the truth (the
 //! physics engine's state and the true heights), the reference it flies, the current-based
 //! estimate, its energy, the air at it, its navigation sensors and filter, each rotor and the
-//! link. Samples are outputs only: the stages talk through their components, not through these.
+//! link. A sample holds what was sensed and what the step reports; the rotors' commands and
+//! the components' own states are not in it.
 
 use super::super::energy::EnergySample;
 use super::super::nav::NavSample;
