@@ -449,7 +449,7 @@ impl CoilWorldSpec {
 
 impl Pads {
     /// Builds the world's pads (coil files resolved against `world_dir`) from a spec its world
-    /// checked at load ([`CoilWorldSpec::validate`]); only reading a coil file can fail here.
+    /// checked at load (`CoilWorldSpec::validate`); only reading a coil file can fail here.
     pub fn build(spec: &CoilWorldSpec, world_dir: &Path, dt_s: f64) -> Result<Self> {
         let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
         let mut pads = Vec::with_capacity(spec.transmitter.len());
