@@ -225,6 +225,44 @@ fn a_multirotor_model_with_its_hubs_on_one_line_is_refused_at_load() {
     }
 }
 
+/// A hub at a non-finite position (a mutated `nan`) is refused at its joint's line; it once sent
+/// the collinearity check's SVD into a loop that never ended.
+#[test]
+fn a_multirotor_model_with_a_hub_at_nan_is_refused_at_its_joint() {
+    let models = common::root().join("models");
+    let urdf = std::fs::read_to_string(models.join("quadrotor.urdf")).expect("urdf");
+    let sidecar = std::fs::read_to_string(models.join("quadrotor.toml")).expect("sidecar");
+    let at = urdf
+        .find(" 0.1767767 0.03\"")
+        .expect("a hub's origin is in the file");
+    let bad = format!(
+        "{} nan 0.03\"{}",
+        &urdf[..at],
+        &urdf[at + " 0.1767767 0.03\"".len()..]
+    );
+    let line = bad[..at].lines().count();
+    let path = models.join("quadrotor.urdf");
+    match dronecoil::config::model::Model::from_sources(&path, &bad, &sidecar) {
+        Err(Error::Invalid {
+            field,
+            message,
+            line: at_line,
+            ..
+        }) => {
+            assert!(field.starts_with("joint `"), "{field}: {message}");
+            assert!(field.ends_with("` origin"), "{field}: {message}");
+            assert!(message.contains("finite"), "{message}");
+            let at_line = at_line.expect("a line");
+            assert!(
+                at_line <= line && line - at_line <= 3,
+                "line {at_line}, the origin is on line {line}"
+            );
+        }
+        Err(e) => panic!("refused, but not as an invalid field: {e}"),
+        Ok(_) => panic!("a hub at NaN was accepted"),
+    }
+}
+
 #[test]
 fn a_missing_coil_file_is_refused_at_load_at_the_field_that_names_it() {
     let src = std::fs::read_to_string(common::root().join("worlds/quad_hover_pad.toml"))

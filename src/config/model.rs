@@ -165,6 +165,15 @@ impl Model {
             }
         };
         for joint in &self.robot.joints {
+            let o = &joint.origin;
+            if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite()) {
+                return Err(Error::Invalid {
+                    path: self.urdf_path.clone(),
+                    line: find_line(urdf_src, &format!("name=\"{}\"", joint.name)),
+                    field: format!("joint `{}` origin", joint.name),
+                    message: format!("must be finite, got xyz {:?} rpy {:?}", o.xyz.0, o.rpy.0),
+                });
+            }
             for (end, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
                 if !self.robot.links.iter().any(|l| &l.name == link) {
                     return Err(Error::Invalid {
@@ -297,16 +306,41 @@ impl Model {
                     ));
                 }
                 // Thrust, roll and pitch torque are independent only with hubs off one line (the
-                // rank of [1, y, −x] over the rotors, which no choice of centre of mass changes).
-                let mut a = rapier3d::na::DMatrix::<f64>::zeros(3, self.rotors.len());
-                for (i, r) in self.rotors.iter().enumerate() {
-                    let hub = self.frames.get(&r.link).map(|(_, p)| p.translation.vector);
-                    let (x, y) = hub.map_or((0.0, 0.0), |t| (t.x, t.y));
-                    a[(0, i)] = 1.0;
-                    a[(1, i)] = y;
-                    a[(2, i)] = -x;
+                // rank of [1, y, −x] over the rotors is 3, which no choice of centre of mass
+                // changes): some pair of hubs, seen from the first, spans an area.
+                let hubs: Vec<(f64, f64)> = self
+                    .rotors
+                    .iter()
+                    .map(|r| {
+                        let t = self.frames.get(&r.link).map(|(_, p)| p.translation.vector);
+                        t.map_or((0.0, 0.0), |t| (t.x, t.y))
+                    })
+                    .collect();
+                if let Some(r) = self
+                    .rotors
+                    .iter()
+                    .zip(&hubs)
+                    .find(|(_, (x, y))| !(x.is_finite() && y.is_finite()))
+                {
+                    return Err(side_err(
+                        "rotor".into(),
+                        format!(
+                            "the hub of rotor `{}` is not at a finite position",
+                            r.0.link
+                        ),
+                    ));
                 }
-                if a.rank(1e-9) < 3 {
+                let (x0, y0) = hubs[0];
+                let span2 = hubs
+                    .iter()
+                    .map(|(x, y)| (x - x0).powi(2) + (y - y0).powi(2))
+                    .fold(0.0, f64::max);
+                let area = hubs
+                    .iter()
+                    .flat_map(|a| hubs.iter().map(move |b| (a, b)))
+                    .map(|(a, b)| ((a.0 - x0) * (b.1 - y0) - (a.1 - y0) * (b.0 - x0)).abs())
+                    .fold(0.0, f64::max);
+                if area <= 1e-9 * span2 || span2 == 0.0 {
                     return Err(side_err(
                         "rotor".into(),
                         "the rotor hubs lie on one line (seen from above): the rotors cannot \

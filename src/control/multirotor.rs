@@ -121,8 +121,9 @@ impl MultirotorController {
             a[(2, i)] = -hubs_m[i][0];
             a[(3, i)] = -spins[i] * c_q_over_c_f;
         }
-        // Thrust, roll and pitch must be independent.
-        if a.rows(0, 3).rank(1e-9) < 3 {
+        // Thrust, roll and pitch must be independent (and the SVD behind the rank is only
+        // asked of finite entries: it does not converge on a NaN).
+        if !a.iter().all(|v| v.is_finite()) || a.rows(0, 3).rank(1e-9) < 3 {
             return None;
         }
         // Full row rank (four or more rotors, yaw controllable): A⁺ = Aᵀ(AAᵀ)⁻¹ exactly; else
