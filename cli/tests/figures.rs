@@ -82,7 +82,9 @@ fn a_run_and_a_fleet_are_drawn_per_vehicle_with_an_overview() {
         }
     }
     let (w, h) = png_size(&figs.join("states.png").with_file_name("quad1/states.png"));
-    assert_eq!((w, h), (1200, 660), "two panels");
+    // A multirotor's states: the table's height-above-the-surface, current-based tilt and
+    // attitude panels.
+    assert_eq!((w, h), (1200, 960), "three panels");
     assert!(drawn(&figs.join("fleet.png")) && drawn(&figs.join("fleet_tracks.png")));
 
     // A blank page is not taken for a figure.

@@ -279,6 +279,10 @@ fn every_csv_column_is_a_recorded_series_and_every_recorded_series_a_csv_column(
         for v in vehicles {
             let header = csv_header(dir.path(), v);
             assert_eq!(header.first().map(String::as_str), Some("t_s"));
+            // The figures read the header back as the layout that wrote it.
+            let layout = dronecoil::io::columns::Layout::of_header(&header)
+                .unwrap_or_else(|| panic!("{v}: the header is not read back as a layout"));
+            assert_eq!(layout.names(), header.as_slice(), "{v}");
             let prefix = format!("/signals/{v}/");
             let mut recorded: Vec<String> = Vec::new();
             for (entity, names) in series.iter().filter(|(e, _)| e.starts_with(&prefix)) {

@@ -24,14 +24,6 @@ pub struct PySimulation {
     layouts: Vec<Layout>,
 }
 
-/// A vehicle's hover rotor speed out of ground effect, rad/s: `sqrt(W / (n·c_f))`.
-pub fn hover_omega_rad_s(world: &World, sim: &Simulation, index: usize) -> f64 {
-    let v = &sim.vehicles()[index];
-    let rotors = &world.vehicles[index].model.rotors;
-    let c_f: f64 = rotors.iter().map(|r| r.propeller.c_f).sum();
-    (sim.vehicle_weight_n(v) / c_f).sqrt()
-}
-
 /// The state of `v` as a dict: every CSV column, then (NumPy arrays) `position_m`,
 /// `quaternion_xyzw` and — by type — velocity, body rates, attitude, references and the
 /// per-rotor arrays.
@@ -95,13 +87,9 @@ pub fn outcome_dict<'py>(py: Python<'py>, out: &RunOutcome) -> PyResult<Bound<'p
 
 impl PySimulation {
     fn index(&self, name: &str) -> PyResult<usize> {
-        self.sim
-            .vehicles()
-            .iter()
-            .position(|v| v.name() == name)
-            .ok_or_else(|| {
-                convert::unknown_vehicle(name, self.sim.vehicles().iter().map(|v| v.name()))
-            })
+        self.sim.vehicle_id(name).map(|id| id.index()).map_err(|_| {
+            convert::unknown_vehicle(name, self.sim.vehicles().iter().map(|v| v.name()))
+        })
     }
 }
 
@@ -248,7 +236,9 @@ impl PySimulation {
 
     /// The rotor speed that holds the vehicle's weight out of ground effect, rad/s.
     fn hover_omega_rad_s(&self, name: &str) -> PyResult<f64> {
-        Ok(hover_omega_rad_s(&self.world, &self.sim, self.index(name)?))
+        self.sim.hover_omega_rad_s(name).map_err(|_| {
+            convert::unknown_vehicle(name, self.sim.vehicles().iter().map(|v| v.name()))
+        })
     }
 
     /// The vehicle's rotor count.

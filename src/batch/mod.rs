@@ -388,10 +388,7 @@ impl BatchSim {
     /// `sqrt(W / Σ c_f)` over its rotors' thrust coefficients.
     pub fn hover_omega_rad_s(&self) -> f64 {
         let (sim, k) = first(&self.form);
-        let c_f: f64 = self.world.vehicles.get(self.vehicle).map_or(0.0, |v| {
-            v.model.rotors.iter().map(|r| r.propeller.c_f).sum()
-        });
-        (sim.vehicle_weight_n(&sim.vehicles()[k]) / c_f).sqrt()
+        sim.hover_omega_of(&sim.vehicles()[k])
     }
 }
 

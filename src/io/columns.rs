@@ -778,6 +778,7 @@ impl Table {
 /// own block already has (a multirotor's `battery_v`) is left out, so every name is unique.
 #[derive(Debug, Clone)]
 pub struct Layout {
+    table: Table,
     names: Vec<String>,
     formats: Vec<Format>,
     units: Vec<&'static str>,
@@ -793,34 +794,54 @@ pub struct Layout {
 impl Layout {
     /// The layout of `vehicle`'s rows.
     pub fn of(vehicle: &Vehicle) -> Self {
+        let table = match vehicle.sample() {
+            SampleRef::Bench(_) => Table::Bench,
+            SampleRef::Multirotor(_) => Table::Multirotor,
+        };
+        let nav = matches!(vehicle.sample(), SampleRef::Multirotor(s) if s.nav.is_some());
         let link = vehicle.link().is_some();
         let chain = vehicle.link().is_some_and(|l| l.chain.is_some());
+        Self::build(table, nav, vehicle.rotors().len(), link, chain)
+    }
+
+    /// The layout a `timeseries.csv` header was written with (`None`: the header is not one
+    /// a vehicle writes — another version's, or edited).
+    pub fn of_header(names: &[String]) -> Option<Self> {
+        let table = Table::of_header(names)?;
+        let has = |key: &str| names.iter().any(|n| n == key);
+        let nav = NAV.iter().all(|c| has(c.name));
+        let rotors = (1..)
+            .take_while(|i| has(&format!("rotor{i}_{}", ROTOR[0].name)))
+            .count();
+        let link = LINK.iter().all(|c| has(c.name));
+        [false, true]
+            .into_iter()
+            .map(|chain| Self::build(table, nav, rotors, link, link && chain))
+            .find(|l| l.names == names)
+    }
+
+    fn build(table: Table, nav: bool, rotors: usize, link: bool, chain: bool) -> Self {
         let mut l = Self {
+            table,
             names: Vec::new(),
             formats: Vec::new(),
             units: Vec::new(),
             labels: Vec::new(),
             panels: Vec::new(),
-            nav: false,
+            nav,
             link,
             chain,
-            chain_keep: vec![false; CHAIN.len()],
-            pack_keep: vec![false; PACK.len()],
+            chain_keep: Vec::new(),
+            pack_keep: Vec::new(),
         };
-        match vehicle.sample() {
-            SampleRef::Bench(_) => BENCH
-                .iter()
-                .for_each(|c| l.push(c, c.name.into(), c.label.into())),
-            SampleRef::Multirotor(_) => MULTIROTOR
-                .iter()
-                .for_each(|c| l.push(c, c.name.into(), c.label.into())),
+        match table {
+            Table::Bench => l.push_block(BENCH),
+            Table::Multirotor => l.push_block(MULTIROTOR),
         }
-        l.nav = matches!(vehicle.sample(), SampleRef::Multirotor(s) if s.nav.is_some());
-        if l.nav {
-            NAV.iter()
-                .for_each(|c| l.push(c, c.name.into(), c.label.into()));
+        if nav {
+            l.push_block(NAV);
         }
-        for i in 1..=vehicle.rotors().len() {
+        for i in 1..=rotors {
             ROTOR.iter().for_each(|c| {
                 l.push(
                     c,
@@ -830,26 +851,31 @@ impl Layout {
             });
         }
         if link {
-            LINK.iter()
-                .for_each(|c| l.push(c, c.name.into(), c.label.into()));
+            l.push_block(LINK);
         }
         if chain {
-            for (k, c) in CHAIN.iter().enumerate() {
-                let keep = !l.names.iter().any(|n| n == c.name);
-                l.chain_keep[k] = keep;
-                if keep {
-                    l.push(c, c.name.into(), c.label.into());
-                }
-            }
-            for (k, c) in PACK.iter().enumerate() {
-                let keep = !l.names.iter().any(|n| n == c.name);
-                l.pack_keep[k] = keep;
-                if keep {
-                    l.push(c, c.name.into(), c.label.into());
-                }
-            }
+            l.chain_keep = l.push_new(CHAIN);
+            l.pack_keep = l.push_new(PACK);
         }
         l
+    }
+
+    fn push_block<S>(&mut self, cols: &[Column<S>]) {
+        cols.iter()
+            .for_each(|c| self.push(c, c.name.into(), c.label.into()));
+    }
+
+    /// Pushes the columns of `cols` whose names are not in the layout yet; returns which.
+    fn push_new<S>(&mut self, cols: &[Column<S>]) -> Vec<bool> {
+        cols.iter()
+            .map(|c| {
+                let new = !self.names.iter().any(|n| n == c.name);
+                if new {
+                    self.push(c, c.name.into(), c.label.into());
+                }
+                new
+            })
+            .collect()
     }
 
     fn push<S>(&mut self, c: &Column<S>, name: String, label: String) {
@@ -864,6 +890,20 @@ impl Layout {
                 None => self.panels.push((c.panel, vec![i])),
             }
         }
+    }
+
+    /// The vehicle type whose block the columns start with.
+    pub fn table(&self) -> Table {
+        self.table
+    }
+
+    /// The columns of `panel`, in order, as indices into [`Self::names`] (empty when the
+    /// vehicle has none).
+    pub fn panel(&self, panel: Panel) -> &[usize] {
+        self.panels
+            .iter()
+            .find(|(p, _)| *p == panel)
+            .map_or(&[], |(_, members)| members.as_slice())
     }
 
     /// The column names, in order.
@@ -898,6 +938,12 @@ impl Layout {
         fn block<S>(cols: &[Column<S>], s: &S, f: &mut impl FnMut(f64)) {
             cols.iter().for_each(|c| f((c.get)(s)));
         }
+        fn kept<S>(cols: &[Column<S>], keep: &[bool], s: &S, f: &mut impl FnMut(f64)) {
+            cols.iter()
+                .zip(keep)
+                .filter(|(_, k)| **k)
+                .for_each(|(c, _)| f((c.get)(s)));
+        }
         match vehicle.sample() {
             SampleRef::Bench(s) => block(BENCH, s, &mut f),
             SampleRef::Multirotor(s) => {
@@ -915,17 +961,8 @@ impl Layout {
         }
         if self.chain {
             let c = vehicle.link().and_then(|l| l.chain).unwrap_or_default();
-            for (col, keep) in CHAIN.iter().zip(&self.chain_keep) {
-                if *keep {
-                    f((col.get)(&c));
-                }
-            }
-            let e = vehicle.energy();
-            for (col, keep) in PACK.iter().zip(&self.pack_keep) {
-                if *keep {
-                    f((col.get)(e));
-                }
-            }
+            kept(CHAIN, &self.chain_keep, &c, &mut f);
+            kept(PACK, &self.pack_keep, vehicle.energy(), &mut f);
         }
     }
 

@@ -512,6 +512,23 @@ impl Simulation {
         &self.scene.boxes
     }
 
+    /// The rotor speed that holds the vehicle `key` names out of ground effect, rad/s:
+    /// `sqrt(W / Σ c_f)`, its weight over its rotors' thrust coefficients (every rotor at the
+    /// same speed; 0 for a vehicle without rotors).
+    pub fn hover_omega_rad_s(&self, key: impl VehicleKey) -> Result<f64> {
+        Ok(self.hover_omega_of(&self.vehicles[self.index_of(key)?]))
+    }
+
+    /// [`Self::hover_omega_rad_s`] of `v`.
+    pub(crate) fn hover_omega_of(&self, v: &Vehicle) -> f64 {
+        let c_f: f64 = v.rotor_set().rotors.iter().map(|r| r.propeller.c_f).sum();
+        if c_f > 0.0 {
+            (self.vehicle_weight_n(v) / c_f).sqrt()
+        } else {
+            0.0
+        }
+    }
+
     /// Weight of a vehicle's moving bodies (its dynamic bodies' masses times g), N.
     pub fn vehicle_weight_n(&self, v: &Vehicle) -> f64 {
         let g = -self.physics.gravity.z as f64;

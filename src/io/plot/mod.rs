@@ -1,16 +1,20 @@
 //! `dronecoil plot RUN_DIR`: figures from a run's outputs, drawn with plotters in the bundled
-//! font (no system font library). Per vehicle, into `OUT/<name>/`:
+//! font (no system font library). A figure is a stack of the signal table's panels
+//! ([`crate::io::columns`]), read from the CSV through the [`Layout`] its header was written
+//! with: a signal added to the table is drawn in its panel's figure. Per vehicle, into
+//! `OUT/<name>/`:
 //!
-//! - `states.png` — paper 000's Fig. 7 layout: height (true, reference, current-based estimate)
-//!   and attitude (a bench's pitch; a multirotor's roll and pitch) with references and estimates;
+//! - `states.png` — a bench's height and pitch (paper 000's Fig. 7 layout); a multirotor's
+//!   height above the surface, current-based tilt and attitude;
 //! - `currents.png` — each rotor's true and measured current, and its ground-effect factor;
-//! - `link.png` — with a receiver: coupling k, efficiency η and the power received;
+//! - `link.png` — with a receiver: coupling k and efficiency η, the link's powers, the power
+//!   drawn;
 //! - `laps_energy.png`, `laps.png` — with laps: energy drawn and received per lap, and the
 //!   state of charge over time.
 //!
 //! With more than one vehicle, `OUT/fleet_tracks.png` (every vehicle's track seen from above)
-//! and `OUT/fleet.png` (each one's state of charge, or height, over time). `dronecoil sweep --plot` draws a metric per run as
-//! bars ([`sweep_bars`]).
+//! and `OUT/fleet.png` (each one's state of charge, or height, over time). `dronecoil sweep
+//! --plot` draws a metric per run as bars ([`sweep_bars`]).
 
 mod chart;
 pub mod sizing;
@@ -18,30 +22,100 @@ pub mod sizing;
 pub use crate::io::table::Columns;
 
 use crate::error::{Error, Result};
-use crate::io::columns::Table;
+use crate::io::columns::{self, Layout, Table};
 use crate::io::sweep::SweepRow;
 use chart::{Line, PALETTE, Panel};
 use std::path::{Path, PathBuf};
 
-fn line<'a>(
-    t: &'a [f64],
-    c: &'a Columns,
-    name: &str,
-    label: &str,
-    k: usize,
-    dashed: bool,
-) -> Option<Line<'a>> {
-    c.get(name).map(|y| Line {
-        label: label.to_string(),
-        x: t,
-        y,
-        color: PALETTE[k % PALETTE.len()],
-        dashed,
-    })
+/// The columns of the signal table's `panel` in a run, each as (label, values × `scale`); a
+/// column equal throughout to one before it (a bench's observer when it has none: it then
+/// reports the estimate) is left out rather than drawn over it.
+fn series(c: &Columns, layout: &Layout, panel: columns::Panel, scale: f64) -> Vec<Series> {
+    let mut out: Vec<Series> = Vec::new();
+    for &i in layout.panel(panel) {
+        let Some(y) = c.get(&layout.names()[i]) else {
+            continue;
+        };
+        let y: Vec<f64> = y.iter().map(|v| v * scale).collect();
+        if !out.iter().any(|s| s.y == y) {
+            out.push(Series {
+                label: layout.labels()[i].clone(),
+                y,
+            });
+        }
+    }
+    out
 }
 
-fn scaled(c: &Columns, name: &str, k: f64) -> Option<Vec<f64>> {
-    c.get(name).map(|v| v.iter().map(|x| x * k).collect())
+/// One line's label and values.
+struct Series {
+    label: String,
+    y: Vec<f64>,
+}
+
+/// A figure's panel over time from table panels' series: a rotor's lines share its colour,
+/// references, commands and measurements are dashed.
+fn over_time<'a>(t: &'a [f64], y_desc: String, series: &'a [Series]) -> Panel<'a> {
+    let mut next = 0;
+    let lines = series
+        .iter()
+        .map(|s| {
+            let rotor = s
+                .label
+                .strip_prefix("rotor ")
+                .and_then(|r| r.split(' ').next())
+                .and_then(|n| n.parse::<usize>().ok());
+            let k = rotor.map_or_else(
+                || {
+                    next += 1;
+                    next - 1
+                },
+                |n| n.saturating_sub(1),
+            );
+            let dashed = ["reference", "command", "measured", "requested"]
+                .iter()
+                .any(|w| s.label.contains(w));
+            Line {
+                label: s.label.clone(),
+                x: t,
+                y: &s.y,
+                color: PALETTE[k % PALETTE.len()],
+                dashed,
+            }
+        })
+        .collect();
+    Panel {
+        min_span: 0.0,
+        y_desc,
+        lines,
+    }
+}
+
+/// The signal table's panels as one figure over time, each scaled to the unit its title gives.
+fn table_figure(
+    path: &Path,
+    title: &str,
+    t: &[f64],
+    c: &Columns,
+    layout: &Layout,
+    panels: &[(columns::Panel, f64, &str)],
+) -> Result<()> {
+    let series: Vec<(String, Vec<Series>)> = panels
+        .iter()
+        .map(|(p, scale, unit)| {
+            let title = match p.title.rsplit_once(" [") {
+                Some((what, _)) if !unit.is_empty() => format!("{what} [{unit}]"),
+                _ => p.title.to_string(),
+            };
+            (title, series(c, layout, *p, *scale))
+        })
+        .filter(|(_, s)| !s.is_empty())
+        .collect();
+    let drawn: Vec<Panel> = series
+        .iter()
+        .map(|(title, s)| over_time(t, title.clone(), s))
+        .collect();
+    chart::panels(path, title, "t [s]", &drawn).map_err(|e| draw_err(path, e))
 }
 
 fn draw_err(path: &Path, e: String) -> Error {
@@ -71,8 +145,12 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
     for name in &names {
         let csv = run_dir.join(name).join("timeseries.csv");
         let c = Columns::read(&csv)?;
-        if c.get("t_s").is_none() {
-            return Err(Error::invalid(csv, "t_s", "no time column in the header"));
+        if c.get(time_key()).is_none() {
+            return Err(Error::invalid(
+                csv,
+                time_key(),
+                "no time column in the header",
+            ));
         }
         let metrics =
             crate::io::read_json::<serde_json::Value>(&run_dir.join(name).join("metrics.json"))
@@ -97,190 +175,89 @@ fn vehicle_figures(
     metrics: &serde_json::Value,
     dir: &Path,
 ) -> Result<Vec<PathBuf>> {
-    let Some(t) = c.get("t_s") else {
+    let Some(layout) = Layout::of_header(c.names()) else {
         return Err(Error::invalid(
             dir,
-            "t_s",
-            format!("the CSV of `{name}` has no time column"),
+            "timeseries.csv",
+            format!("the columns of `{name}`'s CSV are not those a vehicle of this version writes"),
         ));
     };
+    let t = c.get(time_key()).unwrap_or(&[]);
     let mut out = Vec::new();
-    let bench = match Table::of_header(c.names()) {
-        Some(Table::Bench) => true,
-        Some(Table::Multirotor) => false,
-        None => {
-            return Err(Error::invalid(
-                dir,
-                "timeseries.csv",
-                format!("the CSV of `{name}` holds neither a bench's nor a multirotor's columns"),
-            ));
-        }
-    };
-    // Height and attitude, in mm and mrad.
-    let z: Vec<Option<Vec<f64>>> = ["z_m", "z_ref_m", "z_est_m"]
-        .iter()
-        .map(|k| scaled(c, k, 1e3))
-        .collect();
-    let height = Panel {
-        min_span: 0.0,
-        y_desc: "height z [mm]".into(),
-        lines: [
-            ("true", false),
-            ("reference", true),
-            ("estimate (currents)", false),
-        ]
-        .iter()
-        .zip(&z)
-        .enumerate()
-        .filter_map(|(k, ((label, dashed), v))| {
-            v.as_ref().map(|y| Line {
-                label: label.to_string(),
-                x: t,
-                y,
-                color: PALETTE[k],
-                dashed: *dashed,
-            })
-        })
-        .collect(),
-    };
-    let angles: &[(&str, &str, bool)] = if bench {
-        &[
-            ("pitch_rad", "pitch", false),
-            ("pitch_ref_rad", "pitch reference", true),
-            ("pitch_est_rad", "pitch estimate", false),
-        ]
-    } else {
-        &[
-            ("roll_rad", "roll", false),
-            ("roll_est_rad", "roll estimate", false),
-            ("pitch_rad", "pitch", false),
-            ("pitch_est_rad", "pitch estimate", false),
-        ]
-    };
-    let a: Vec<(String, bool, Vec<f64>)> = angles
-        .iter()
-        .filter_map(|(k, label, dashed)| scaled(c, k, 1e3).map(|v| (label.to_string(), *dashed, v)))
-        .collect();
-    let attitude = Panel {
-        min_span: 0.0,
-        y_desc: "attitude [mrad]".into(),
-        lines: a
-            .iter()
-            .enumerate()
-            .map(|(k, (label, dashed, y))| Line {
-                label: label.clone(),
-                x: t,
-                y,
-                color: PALETTE[k],
-                dashed: *dashed,
-            })
-            .collect(),
-    };
+    // Height and attitude in mm and mrad.
     let p = dir.join("states.png");
-    let what = if bench {
-        "height and pitch (paper 000, Fig. 7)"
-    } else {
-        "height and attitude"
-    };
-    chart::panels(&p, &format!("{name}: {what}"), "t [s]", &[height, attitude])
-        .map_err(|e| draw_err(&p, e))?;
-    out.push(p);
-
-    let n = c.rotors();
-    let names: Vec<[String; 3]> = (1..=n)
-        .map(|i| {
-            [
-                format!("rotor{i}_current_a"),
-                format!("rotor{i}_current_meas_a"),
-                format!("rotor{i}_ge_factor"),
-            ]
-        })
-        .collect();
-    let mut current = Panel {
-        min_span: 0.0,
-        y_desc: "current [A]".into(),
-        lines: Vec::new(),
-    };
-    let mut ge = Panel {
-        min_span: 0.0,
-        y_desc: "ground-effect factor".into(),
-        lines: Vec::new(),
-    };
-    for (i, [ci, cm, g]) in names.iter().enumerate() {
-        current.lines.extend(line(
+    match layout.table() {
+        Table::Bench => table_figure(
+            &p,
+            &format!("{name}: height and pitch (paper 000, Fig. 7)"),
             t,
             c,
-            cm,
-            &format!("rotor {} measured", i + 1),
-            i,
-            true,
-        ));
-        current
-            .lines
-            .extend(line(t, c, ci, &format!("rotor {}", i + 1), i, false));
-        ge.lines
-            .extend(line(t, c, g, &format!("rotor {}", i + 1), i, false));
+            &layout,
+            &[(columns::HEIGHT, 1e3, "mm"), (columns::PITCH, 1e3, "mrad")],
+        )?,
+        Table::Multirotor => table_figure(
+            &p,
+            &format!("{name}: height and attitude"),
+            t,
+            c,
+            &layout,
+            &[
+                (columns::SURFACE, 1e3, "mm"),
+                (columns::ESTIMATED_TILT, 1e3, "mrad"),
+                (columns::ATTITUDE, 1e3, "mrad"),
+            ],
+        )?,
     }
+    out.push(p);
     let p = dir.join("currents.png");
-    chart::panels(
+    table_figure(
         &p,
         &format!("{name}: rotor currents and ground effect"),
-        "t [s]",
-        &[current, ge],
-    )
-    .map_err(|e| draw_err(&p, e))?;
+        t,
+        c,
+        &layout,
+        &[
+            (columns::ROTOR_CURRENT, 1.0, ""),
+            (columns::GE_FACTOR, 1.0, ""),
+        ],
+    )?;
     out.push(p);
-
-    if c.get("k").is_some() {
-        let eta = scaled(c, "eta", 100.0);
-        let panels = [
-            Panel {
-                min_span: 0.0,
-                y_desc: "coupling k".into(),
-                lines: line(t, c, "k", "k", 0, false).into_iter().collect(),
-            },
-            Panel {
-                min_span: 0.0,
-                y_desc: "efficiency η [%]".into(),
-                lines: eta
-                    .iter()
-                    .map(|y| Line {
-                        label: "η".into(),
-                        x: t,
-                        y,
-                        color: PALETTE[1],
-                        dashed: false,
-                    })
-                    .collect(),
-            },
-            Panel {
-                min_span: 0.0,
-                y_desc: "power [W]".into(),
-                lines: line(t, c, "p_received_w", "received", 2, false)
-                    .into_iter()
-                    .chain(line(t, c, "p_input_w", "transmitter input", 3, true))
-                    .chain(line(t, c, "p_draw_w", "drawn by the vehicle", 0, false))
-                    .collect(),
-            },
-        ];
+    if !layout.panel(columns::COUPLING).is_empty() {
         let p = dir.join("link.png");
-        chart::panels(&p, &format!("{name}: inductive link"), "t [s]", &panels)
-            .map_err(|e| draw_err(&p, e))?;
+        table_figure(
+            &p,
+            &format!("{name}: inductive link"),
+            t,
+            c,
+            &layout,
+            &[
+                (columns::COUPLING, 1.0, ""),
+                (columns::LINK_POWER, 1.0, ""),
+                (columns::POWER, 1.0, ""),
+            ],
+        )?;
         out.push(p);
     }
     if let Some(laps) = metrics["laps"].as_array().filter(|l| !l.is_empty()) {
         let p = dir.join("laps.png");
-        laps_figure(name, laps, c, &p).map_err(|e| draw_err(&p, e))?;
+        laps_figure(name, laps, t, &series(c, &layout, columns::SOC, 100.0), &p)
+            .map_err(|e| draw_err(&p, e))?;
         out.push(p.with_file_name("laps_energy.png"));
         out.push(p);
     }
     Ok(out)
 }
 
+/// The key of the time column (the tables' first).
+fn time_key() -> &'static str {
+    columns::MULTIROTOR[0].name
+}
+
 fn laps_figure(
     name: &str,
     laps: &[serde_json::Value],
-    c: &Columns,
+    t: &[f64],
+    soc: &[Series],
     path: &Path,
 ) -> Result<(), String> {
     let field = |l: &serde_json::Value, k: &str| l[k].as_f64().unwrap_or(f64::NAN);
@@ -293,8 +270,6 @@ fn laps_figure(
         .iter()
         .map(|l| field(l, "energy_received_j") / 1e3)
         .collect();
-    let t = c.get("t_s").unwrap_or(&[]);
-    let soc = scaled(c, "soc", 100.0);
     let panels = [Panel {
         min_span: 0.0,
         y_desc: "energy per lap [kJ]".into(),
@@ -323,67 +298,70 @@ fn laps_figure(
         "lap",
         &panels,
     )?;
-    let soc_panel = Panel {
-        min_span: 0.0,
-        y_desc: "state of charge [%]".into(),
-        lines: soc
-            .iter()
-            .map(|y| Line {
-                label: "state of charge".into(),
-                x: t,
-                y,
-                color: PALETTE[0],
-                dashed: false,
-            })
-            .collect(),
-    };
     chart::panels(
         path,
         &format!("{name}: state of charge"),
         "t [s]",
-        &[soc_panel],
+        &[over_time(t, "state of charge [%]".into(), soc)],
     )
 }
 
+/// Each vehicle's track from above and its state of charge (or, without a battery that moves,
+/// its height) over time: the table's position panel (x, y, z in its order) and its
+/// state-of-charge panel.
 fn fleet_figure(fleet: &[(String, Columns)], path: &Path) -> Result<(), String> {
     let empty: &[f64] = &[];
-    let track = Panel {
+    let shown: Vec<(&str, &Columns, Option<Layout>)> = fleet
+        .iter()
+        .take(16)
+        .map(|(n, c)| (n.as_str(), c, Layout::of_header(c.names())))
+        .collect();
+    fn column<'a>(
+        c: &'a Columns,
+        l: &Layout,
+        panel: columns::Panel,
+        k: usize,
+    ) -> Option<&'a [f64]> {
+        let i = *l.panel(panel).get(k)?;
+        c.get(&l.names()[i])
+    }
+    let mut track = Panel {
         min_span: 2.0,
         y_desc: "y [m]".into(),
-        lines: fleet
-            .iter()
-            .enumerate()
-            .take(16)
-            .filter_map(|(k, (n, c))| {
-                Some(Line {
-                    label: n.clone(),
-                    x: c.get("x_m")?,
-                    y: c.get("y_m")?,
-                    color: PALETTE[k % PALETTE.len()],
-                    dashed: false,
-                })
-            })
-            .collect(),
+        lines: Vec::new(),
     };
-    let over_time = Panel {
+    let mut over = Panel {
         min_span: 0.0,
         y_desc: "state of charge (or height z [m])".into(),
-        lines: fleet
-            .iter()
-            .enumerate()
-            .take(16)
-            .map(|(k, (n, c))| Line {
-                label: n.clone(),
-                x: c.get("t_s").unwrap_or(empty),
-                y: c.get("soc")
-                    .filter(|s| s.iter().any(|v| *v != 0.0))
-                    .or(c.get("z_m"))
-                    .unwrap_or(empty),
-                color: PALETTE[k % PALETTE.len()],
-                dashed: false,
-            })
-            .collect(),
+        lines: Vec::new(),
     };
+    for (k, (n, c, layout)) in shown.iter().enumerate() {
+        let Some(l) = layout else { continue };
+        let color = PALETTE[k % PALETTE.len()];
+        if let (Some(x), Some(y)) = (
+            column(c, l, columns::POSITION, 0),
+            column(c, l, columns::POSITION, 1),
+        ) {
+            track.lines.push(Line {
+                label: n.to_string(),
+                x,
+                y,
+                color,
+                dashed: false,
+            });
+        }
+        let y = column(c, l, columns::SOC, 0)
+            .filter(|s| s.iter().any(|v| *v != 0.0))
+            .or_else(|| column(c, l, columns::POSITION, 2))
+            .unwrap_or(empty);
+        over.lines.push(Line {
+            label: n.to_string(),
+            x: c.get(time_key()).unwrap_or(empty),
+            y,
+            color,
+            dashed: false,
+        });
+    }
     let more = if fleet.len() > 16 {
         format!(" (first 16 of {})", fleet.len())
     } else {
@@ -395,12 +373,7 @@ fn fleet_figure(fleet: &[(String, Columns)], path: &Path) -> Result<(), String> 
         "x [m]",
         &[track],
     )?;
-    chart::panels(
-        path,
-        &format!("fleet over time{more}"),
-        "t [s]",
-        &[over_time],
-    )
+    chart::panels(path, &format!("fleet over time{more}"), "t [s]", &[over])
 }
 
 /// Draws the metric `key` of every row of a sweep as bars labelled by the row's overrides.

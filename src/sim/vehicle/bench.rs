@@ -8,7 +8,7 @@
 //! rails), so it takes part in no contact.
 
 use super::energy::{Energy, EnergySample};
-use super::rotors::{Drive, RotorCommand, RotorSample, Rotors, hub_centroid};
+use super::rotors::{Drive, RotorCommand, RotorSample, Rotors, estimator_inputs, hub_centroid};
 use super::stage::{BuildEnv, Mode, Mount, StepCtx, check_bodies, pitch_of};
 use crate::config::entry::{Feedback, Segment, schedule_accel, schedule_value};
 use crate::config::model::{BenchModel, Model};
@@ -148,12 +148,8 @@ impl Estimation {
         let Some(est) = self.estimator.as_mut() else {
             return;
         };
+        estimator_inputs(rotors, commands, &mut self.scratch);
         let [meas, req, wref] = &mut self.scratch;
-        for (i, (r, c)) in rotors.iter().zip(commands).enumerate() {
-            meas[i] = r.current_meas_a;
-            req[i] = c.thrust_req_n;
-            wref[i] = c.omega_ref_rad_s;
-        }
         est.update(meas, req, wref, ctl_dt);
         let (z, pitch) = est.altitude_pitch();
         (out.z_obs_m, out.pitch_obs_rad) = (z, pitch);

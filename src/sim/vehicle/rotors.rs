@@ -70,6 +70,20 @@ pub struct RotorCommand {
     pub thrust_req_n: f64,
 }
 
+/// The current-based estimator's inputs, rotor by rotor: the measured currents, the thrusts
+/// the controller's nominal model requires and the speed references.
+pub(crate) fn estimator_inputs(
+    rotors: &[RotorSample],
+    commands: &[RotorCommand],
+    [meas_a, required_n, omega_ref_rad_s]: &mut [Vec<f64>; 3],
+) {
+    for (i, (r, c)) in rotors.iter().zip(commands).enumerate() {
+        meas_a[i] = r.current_meas_a;
+        required_n[i] = c.thrust_req_n;
+        omega_ref_rad_s[i] = c.omega_ref_rad_s;
+    }
+}
+
 pub(crate) struct Rotor {
     pub(crate) name: String,
     pub(crate) body: RigidBodyHandle,

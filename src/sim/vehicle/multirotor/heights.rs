@@ -4,7 +4,7 @@
 //! to the navigation filter at the filter's rate.
 
 use super::super::nav::Nav;
-use super::super::rotors::{RotorCommand, RotorSample};
+use super::super::rotors::{RotorCommand, RotorSample, estimator_inputs};
 use super::sample::Estimate;
 use crate::estimate::current::CurrentEstimator;
 use crate::estimate::plane_fit::PlaneFit;
@@ -76,12 +76,9 @@ impl CurrentHeights {
         let Some(est) = self.estimator.as_mut() else {
             return;
         };
+        estimator_inputs(rotors, commands, &mut self.scratch);
+        // The first row holds the currents, then the heights estimated from them.
         let [heights, req, wref] = &mut self.scratch;
-        for (i, (r, c)) in rotors.iter().zip(commands).enumerate() {
-            heights[i] = r.current_meas_a;
-            req[i] = c.thrust_req_n;
-            wref[i] = c.omega_ref_rad_s;
-        }
         est.update(heights, req, wref, ctl_dt_s);
         for ((h, rs), e) in heights.iter_mut().zip(rotors.iter_mut()).zip(&est.rotors) {
             *h = e.height_m;
