@@ -142,7 +142,7 @@ fn the_hexarotor_hovers_on_paper_001s_predicted_power() {
         }
     }
     let simulated = sum / n as f64;
-    let v = dronecoil::power::vehicle_file::Vehicle::load(&common::path(
+    let v = dronecoil::power::vehicle_file::SizingVehicle::load(&common::path(
         "models/vehicles/mr8_dji_f550.toml",
     ))
     .unwrap();
@@ -319,4 +319,35 @@ fn a_vehicle_is_commanded_by_its_handle_exactly_as_by_its_name() {
     let mut one = one;
     let e = one.command_rotor_speeds(quad2, &omega).unwrap_err();
     assert!(e.to_string().contains("no vehicle at index 1 of 1"), "{e}");
+}
+
+#[test]
+fn a_negative_or_non_finite_rotor_command_is_refused_naming_the_vehicle_and_rotor() {
+    let mut sim = Simulation::new(&hover_fleet(1, 1.0)).unwrap();
+    let quad = sim.vehicle_id("quad1").unwrap();
+    for (omega, what) in [
+        (
+            [420.0, -400.0, 420.0, 400.0],
+            "rotor 2 speed -400 rad/s is negative",
+        ),
+        (
+            [420.0, 400.0, f64::NAN, 400.0],
+            "rotor 3 speed is not finite",
+        ),
+    ] {
+        let e = sim
+            .command_rotor_speeds(quad, &omega)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("quad1") && e.contains(what), "{e}");
+        sim.step().unwrap();
+        let bad = omega.iter().position(|w| w.is_nan() || *w < 0.0).unwrap();
+        let cmd = sim.vehicle_by_id(quad).unwrap().rotors()[bad].command;
+        assert_eq!(cmd.omega_ref_rad_s, 0.0, "the refused rotor is set to 0");
+    }
+    let e = sim
+        .command_rotor_thrusts(quad, &[3.0, 3.0, -1.0, 3.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("quad1") && e.contains("≥ 0"), "{e}");
 }

@@ -65,6 +65,48 @@ fn a_bench_refuses_a_multirotor_start_trajectory_and_gains() {
     );
 }
 
+/// A start or a reference beyond the bench's joint stops (the URDF's `lift` 0.02–1.5 m and
+/// `pitch` ±0.6 rad) is refused at its line with the limits, rather than run pinned on a stop:
+/// a start of 100 (mm written for m), a pitch reference of 5 rad.
+#[test]
+fn a_bench_start_or_reference_beyond_its_joint_limits_is_refused_with_the_limits() {
+    for (src, field, key, limits) in [
+        (
+            format!("{BENCH}[vehicle.start]\nz_m = 100\n"),
+            "vehicle.bench.start.z_m",
+            "z_m",
+            "[0.02, 1.5] m",
+        ),
+        (
+            format!("{BENCH}[vehicle.start]\npitch_rad = -0.7\n"),
+            "vehicle.bench.start.pitch_rad",
+            "pitch_rad",
+            "[-0.6, 0.6] rad",
+        ),
+        (
+            format!("{BENCH}[vehicle.reference]\npitch = [{{ t_s = 1.0, value = 5.0 }}]\n"),
+            "vehicle.bench.reference.pitch",
+            "pitch",
+            "[-0.6, 0.6] rad",
+        ),
+        (
+            format!("{BENCH}[vehicle.reference]\nz = [{{ t_s = 1.0, value = 0.01 }}]\n"),
+            "vehicle.bench.reference.z",
+            "z",
+            "[0.02, 1.5] m",
+        ),
+    ] {
+        refused_at(&src, field, key);
+        let e = load(&src).err().map(|e| e.to_string()).unwrap_or_default();
+        assert!(e.contains(limits), "{e}");
+    }
+    // At the stops themselves it loads.
+    load(&format!(
+        "{BENCH}[vehicle.start]\nz_m = 1.5\npitch_rad = 0.6\n"
+    ))
+    .expect("a start at the stops");
+}
+
 #[test]
 fn a_multirotor_refuses_a_bench_start_reference_and_gains() {
     refused_at(

@@ -8,7 +8,7 @@
 mod common;
 
 use dronecoil::config::model::Model;
-use dronecoil::power::vehicle_file::Vehicle;
+use dronecoil::power::vehicle_file::SizingVehicle;
 use dronecoil::sim::Simulation;
 use dronecoil::wpt::coil::Coil;
 use dronecoil::{Error, World};
@@ -162,7 +162,7 @@ fn exercise(kind: Kind, target: &Path, world_for_model: &Path) -> Result<(), Err
         }
         Kind::Coil => Coil::load(target).map(|_| ()),
         Kind::Vehicle => {
-            let v = Vehicle::load(target)?;
+            let v = SizingVehicle::load(target)?;
             let _ = dronecoil::power::sizing::report(&v);
             Ok(())
         }

@@ -54,7 +54,7 @@ fn hover_battery_power_agrees_with_paper_001_sizing() {
         }
     }
     let simulated = sum / n as f64;
-    let v = dronecoil::power::vehicle_file::Vehicle::load(&common::path(
+    let v = dronecoil::power::vehicle_file::SizingVehicle::load(&common::path(
         "models/vehicles/quadrotor.toml",
     ))
     .unwrap();

@@ -6,10 +6,10 @@ mod common;
 use dronecoil::power::sizing::{
     self, best_endurance, closed_form_best_weight, endurance_at_weight, hover,
 };
-use dronecoil::power::vehicle_file::{Vehicle, air_density, air_viscosity};
+use dronecoil::power::vehicle_file::{SizingVehicle, air_density, air_viscosity};
 
-fn vehicle(name: &str) -> Vehicle {
-    Vehicle::load(&common::path(&format!("models/vehicles/{name}"))).unwrap()
+fn vehicle(name: &str) -> SizingVehicle {
+    SizingVehicle::load(&common::path(&format!("models/vehicles/{name}"))).unwrap()
 }
 
 fn close(name: &str, got: f64, want: f64, rel: f64) {

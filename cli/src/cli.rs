@@ -149,7 +149,7 @@ enum Command {
         #[arg(long)]
         vehicle: Option<String>,
         /// Gaps between the mid-planes, m.
-        #[arg(long, value_name = "A:B:STEP", default_value = "0.05:0.2:0.01")]
+        #[arg(long, value_name = "A:B:STEP|A", default_value = "0.05:0.2:0.01")]
         gap: String,
         /// Lateral offset along the transmitter's x axis, m.
         #[arg(long, default_value_t = 0.0)]
@@ -235,15 +235,17 @@ fn coupling(
     Ok(())
 }
 
+/// `A:B:STEP` (A to B inclusive, A ≤ B) or a single value `A`.
 fn parse_range(s: &str) -> anyhow::Result<(f64, f64, f64)> {
     let parts: Vec<f64> = s
         .split(':')
         .map(|p| p.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .with_context(|| format!("`{s}`: expected A:B:STEP with numbers"))?;
+        .with_context(|| format!("`{s}`: expected A:B:STEP (or one value A) with numbers"))?;
     match parts[..] {
-        [a, b, step] if a < b && step > 0.0 && a.is_finite() && b.is_finite() => Ok((a, b, step)),
-        _ => anyhow::bail!("`{s}`: expected A:B:STEP with A < B and STEP > 0"),
+        [a] if a.is_finite() => Ok((a, a, 1.0)),
+        [a, b, step] if a <= b && step > 0.0 && a.is_finite() && b.is_finite() => Ok((a, b, step)),
+        _ => anyhow::bail!("`{s}`: expected A:B:STEP with A ≤ B and STEP > 0, or one value A"),
     }
 }
 
@@ -255,14 +257,14 @@ fn sizing(
     table: bool,
 ) -> anyhow::Result<()> {
     use dronecoil::power::sizing;
-    use dronecoil::power::vehicle_file::Vehicle;
+    use dronecoil::power::vehicle_file::SizingVehicle;
     if table {
         println!(
             "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
             "vehicle", "P_b [W]", "meas.", "err %", "t_f [min]", "meas.", "err %"
         );
         for path in vehicles {
-            let v = Vehicle::load(path)?;
+            let v = SizingVehicle::load(path)?;
             let r = sizing::report(&v);
             let err = |p: Option<f64>, m: Option<f64>| match (p, m) {
                 (Some(p), Some(m)) => format!("{:+.2}", (p / m - 1.0) * 100.0),
@@ -289,7 +291,7 @@ fn sizing(
         vehicles.len() == 1,
         "give one vehicle (or --table for several)"
     );
-    let v = Vehicle::load(&vehicles[0])?;
+    let v = SizingVehicle::load(&vehicles[0])?;
     for w in &v.warnings {
         eprintln!("warning: {w}");
     }
@@ -365,7 +367,12 @@ fn sizing(
     }
     if let Some(png) = plot {
         let range = match range {
-            Some(s) => parse_range(s)?,
+            Some(s) => match parse_range(s)? {
+                (a, b, _) if a == b => {
+                    anyhow::bail!("--capacity-ah `{s}`: a curve needs A < B")
+                }
+                r => r,
+            },
             None => {
                 let c = v
                     .file
@@ -857,7 +864,9 @@ pub fn run() -> anyhow::Result<()> {
             warn(&w);
             // Building the simulation checks names and the rapier model as well.
             dronecoil::sim::Simulation::new(&w)?;
-            println!("{}: ok ({} vehicles)", world.display(), w.vehicles.len());
+            let n = w.vehicles.len();
+            let plural = if n == 1 { "" } else { "s" };
+            println!("{}: ok ({n} vehicle{plural})", world.display());
             for v in w.vehicles.iter().take(8) {
                 println!(
                     "  {}: {} rotors, model {}, moving mass {:.3} kg",

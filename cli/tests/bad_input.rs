@@ -430,3 +430,54 @@ fn urdf_meshes_must_exist_be_a_known_format_and_have_a_positive_scale() {
     ))
     .unwrap();
 }
+
+#[test]
+fn coupling_takes_one_gap_and_refuses_a_reversed_range() {
+    let root = common::root();
+    let world = root.join("worlds/quad_hover_pad.toml");
+    let run = |gap: &str| {
+        Command::new(env!("CARGO_BIN_EXE_dronecoil"))
+            .current_dir(&root)
+            .args(["coupling", "--csv", "--gap", gap])
+            .arg(&world)
+            .output()
+            .unwrap()
+    };
+    let one = run("0.1");
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+    let csv = String::from_utf8_lossy(&one.stdout).to_string();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 2, "a header and one row: {csv}");
+    let gap: f64 = lines[1].split(',').next().unwrap().parse().unwrap();
+    assert_eq!(gap, 0.1, "{csv}");
+    let (ok, err) = dronecoil(&["coupling", "--gap", "0.2:0.1:0.01", world.to_str().unwrap()]);
+    assert!(!ok);
+    assert!(
+        err.contains("0.2:0.1:0.01") && err.contains("A ≤ B"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_steady_window_past_the_runs_end_is_warned() {
+    // bench_table2's window is [10, 20] s: a 5 s run leaves it empty, a 15 s one cuts it.
+    for (duration, value, says) in [("5", 10.0, "stay empty"), ("15", 20.0, "cover [10, 15] s")] {
+        let w = common::load("bench_table2.toml", &[("duration_s", duration)]);
+        let warnings = w.warnings();
+        let warning = warnings
+            .iter()
+            .find(|w| w.field == "metrics.steady_windows_s[0]")
+            .unwrap_or_else(|| panic!("no window warning at {duration} s: {warnings:?}"));
+        assert_eq!(warning.value, value);
+        assert_eq!(warning.limit, duration.parse::<f64>().unwrap());
+        assert!(warning.to_string().contains(says), "{warning}");
+        assert!(warning.line.is_some(), "{warning}");
+    }
+    let world = common::root().join("worlds/bench_table2.toml");
+    let (ok, stderr) = dronecoil(&["check", world.to_str().unwrap(), "--set", "duration_s=5"]);
+    assert!(ok && stderr.contains("steady_windows_s[0]"), "{stderr}");
+}

@@ -4,7 +4,7 @@
 #[path = "../../tests/common.rs"]
 mod common;
 
-use dronecoil::power::vehicle_file::Vehicle;
+use dronecoil::power::vehicle_file::SizingVehicle;
 use std::process::Command;
 
 fn with(text: &str) -> (tempfile::TempDir, std::path::PathBuf) {
@@ -21,7 +21,7 @@ fn base() -> String {
 #[test]
 fn missing_field_is_named() {
     let (_d, p) = with(&base().replace("rotors = 6\n", ""));
-    let e = Vehicle::load(&p).unwrap_err().to_string();
+    let e = SizingVehicle::load(&p).unwrap_err().to_string();
     assert!(e.contains("v.toml") && e.contains("rotors"), "{e}");
 }
 
@@ -34,7 +34,7 @@ fn negative_chord_is_named_with_its_line() {
         .unwrap()
         + 1;
     let (_d, p) = with(&text);
-    let e = Vehicle::load(&p).unwrap_err().to_string();
+    let e = SizingVehicle::load(&p).unwrap_err().to_string();
     assert!(
         e.contains(&format!("v.toml:{line}")) && e.contains("propeller.mean_chord_m"),
         "{e}"
@@ -44,7 +44,7 @@ fn negative_chord_is_named_with_its_line() {
 #[test]
 fn pitch_over_diameter_outside_the_fit_warns() {
     let (_d, p) = with(&base().replace("pitch_in = 4.5", "pitch_in = 6.0"));
-    let v = Vehicle::load(&p).unwrap();
+    let v = SizingVehicle::load(&p).unwrap();
     assert!(
         v.warnings.iter().any(|w| w.contains("Γ/D")),
         "{:?}",

@@ -6,7 +6,7 @@ use std::path::Path;
 fuzz_target!(|data: &[u8]| {
     if let Ok(src) = std::str::from_utf8(data) {
         let path = Path::new("fuzz_vehicle.toml");
-        if let Ok(v) = dronecoil::power::vehicle_file::Vehicle::from_source(path, src) {
+        if let Ok(v) = dronecoil::power::vehicle_file::SizingVehicle::from_source(path, src) {
             let _ = dronecoil::power::sizing::report(&v);
         }
     }

@@ -120,10 +120,10 @@ class BatchSim:
         """``packed=True`` puts every copy side by side in one rapier world (a fleet: rapier's
         cost per step shared, for Monte Carlo from a common start; reset all together);
         otherwise each copy is its own world (reset one by one)."""
-    def step(self, actions: Optional[npt.NDArray[np.float64]] = None) -> npt.NDArray[np.float64]:
+    def step(self, actions: Optional[npt.ArrayLike] = None) -> npt.NDArray[np.float64]:
         """Steps every copy ``substeps`` physics steps on rotor speed references
-        ``actions`` ``(n, rotors)`` rad/s (``None``: their own controllers); returns
-        ``(n, len(columns))``."""
+        ``actions`` ``(n, rotors)`` rad/s, each ≥ 0 (an array or anything ``np.asarray``
+        takes; ``None``: their own controllers); returns ``(n, len(columns))``."""
     def observe(self) -> npt.NDArray[np.float64]: ...
     def reset(
         self,

@@ -92,14 +92,18 @@ impl PyBatchSim {
     }
 
     /// Steps every copy `substeps` physics steps, copy i on the rotor speed references
-    /// `actions[i]` (rad/s; `None`: the vehicles' own controllers), and returns the
-    /// observation `(n, len(columns))`.
+    /// `actions[i]` (rad/s, each ≥ 0; any array-like of shape `(n, rotors)`; `None`: the
+    /// vehicles' own controllers), and returns the observation `(n, len(columns))`.
     #[pyo3(signature = (actions=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        actions: Option<PyReadonlyArray2<'py, f64>>,
+        actions: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let actions: Option<PyReadonlyArray2<'py, f64>> = match actions {
+            Some(a) if !a.is_none() => Some(convert::array2(py, &a, "actions")?),
+            _ => None,
+        };
         let (n, rotors) = (self.inner.len(), self.inner.rotors());
         let detach = self.detaches();
         let flat: Option<&[f64]> = match &actions {

@@ -34,6 +34,26 @@ create_exception!(
      non-finite value."
 );
 
+/// `x` as a read-only 2-D float64 array: a float64 NumPy array as it is, anything else that
+/// `numpy.asarray(x, dtype=float64)` takes (nested lists, float32 or integer arrays) converted;
+/// what it cannot take, or a result that is not 2-D, a [`CommandError`] naming `what`.
+pub fn array2<'py>(
+    py: Python<'py>,
+    x: &Bound<'py, PyAny>,
+    what: &str,
+) -> PyResult<numpy::PyReadonlyArray2<'py, f64>> {
+    if let Ok(a) = x.extract::<numpy::PyReadonlyArray2<'py, f64>>() {
+        return Ok(a);
+    }
+    let np = py.import("numpy")?;
+    let a = np
+        .call_method1("asarray", (x, "float64"))
+        .map_err(|e| CommandError::new_err(format!("{what}: not an array of numbers ({e})")))?;
+    let ndim: usize = a.getattr("ndim")?.extract()?;
+    a.extract::<numpy::PyReadonlyArray2<'py, f64>>()
+        .map_err(|_| CommandError::new_err(format!("{what}: a {ndim}-D array, expected 2-D")))
+}
+
 /// The [`CommandError`] for a vehicle name the world does not have, listing the known ones.
 pub fn unknown_vehicle<'a>(name: &str, known: impl Iterator<Item = &'a str>) -> PyErr {
     let known: Vec<&str> = known.collect();

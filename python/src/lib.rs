@@ -21,7 +21,8 @@ pub mod world;
 /// JSON text of `dronecoil sizing --json`.
 #[pyfunction]
 fn sizing_json(vehicle_file: std::path::PathBuf) -> PyResult<String> {
-    let v = dronecoil::power::vehicle_file::Vehicle::load(&vehicle_file).map_err(convert::error)?;
+    let v = dronecoil::power::vehicle_file::SizingVehicle::load(&vehicle_file)
+        .map_err(convert::error)?;
     let report = dronecoil::power::sizing::report(&v);
     serde_json::to_string(&report).map_err(|e| convert::plain(e.to_string()))
 }

@@ -69,6 +69,20 @@ def test_bad_shapes_and_names_raise(world):
         dronecoil.BatchSim(world, 2, seeds=[1])
 
 
+def test_lists_step_like_arrays_and_negative_speeds_are_refused(world):
+    a = dronecoil.BatchSim(world, 2, seeds=[3, 4], substeps=5)
+    b = dronecoil.BatchSim(world, 2, seeds=[3, 4], substeps=5)
+    omega = round(a.hover_omega_rad_s())
+    for _ in range(10):
+        from_list = a.step([[omega] * 4] * 2)
+        from_array = b.step(np.full((2, 4), float(omega), dtype=np.float32))
+    assert np.array_equal(from_list, from_array)
+    with pytest.raises(dronecoil.CommandError, match="1-D array, expected 2-D"):
+        a.step([omega] * 8)
+    with pytest.raises(dronecoil.DronecoilError, match="rotor 2 speed -1 rad/s is negative"):
+        a.step([[omega, -1.0, omega, omega]] * 2)
+
+
 def test_packed_copies_share_one_world_and_match_independent_ones(world):
     packed = dronecoil.BatchSim(world, 4, seeds=[7, 7, 7, 9], substeps=10, packed=True)
     alone = dronecoil.BatchSim(world, 1, seeds=[7], substeps=10)

@@ -36,6 +36,7 @@ def test_the_hover_starts_at_the_gap_and_free_air_speeds_climb_out_of_ground_eff
     # The free-air hover speed lifts more than the weight in ground effect: it climbs away
     # until the gap is lost, well before the 5 s truncation.
     assert term and not info["crashed"] and info["gap_m"] > 0.25
+    assert info["reason"] == "lost"
     assert k < 200
 
 
@@ -47,7 +48,7 @@ def test_an_episode_terminates_on_a_crash():
         if term:
             break
     assert term and not trunc
-    assert info["crashed"]
+    assert info["crashed"] and info["reason"] == "crashed"
     assert k < 100  # falling 0.14 m at under 1 g takes well under a second
 
 
@@ -60,9 +61,12 @@ def test_the_vector_env_steps_and_resets_its_copies():
     resets = np.zeros(4, dtype=int)
     done = np.zeros(4, dtype=bool)
     for _ in range(45):
-        obs, r, term, trunc, _ = env.step(actions)
+        obs, r, term, trunc, info = env.step(actions)
         # The step after an episode's end is its reset: reward 0, not done.
         assert np.all(r[done] == 0.0) and not np.any((term | trunc)[done])
+        # Each copy says why it ended, and nothing while it runs.
+        assert all(info["reason"][trunc] == "truncated")
+        assert all(info["reason"][~(term | trunc)] == "")
         resets += done
         done = term | trunc
         ends += done

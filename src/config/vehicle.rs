@@ -115,6 +115,12 @@ pub struct MultirotorConfig {
     pub gains: MultirotorGains,
 }
 
+/// The `[lower, upper]` limits of `model`'s joint `name`, when it has a range.
+fn joint_limits(model: &Model, name: &str) -> Option<(f64, f64)> {
+    let j = model.robot.joints.iter().find(|j| j.name == name)?;
+    (j.limit.lower < j.limit.upper).then_some((j.limit.lower, j.limit.upper))
+}
+
 /// Resolves entry `v` (grid offset `offset_m` applied to a multirotor's start and waypoints)
 /// against `model`'s kind; the error is the field at fault and why.
 pub(crate) fn resolve(
@@ -131,8 +137,8 @@ pub(crate) fn resolve(
             .estimate_feedback_from_s
             .unwrap_or(DEFAULT_ESTIMATE_FEEDBACK_FROM_S),
     };
-    match model.kind {
-        VehicleKind::Bench(_) => {
+    match &model.kind {
+        VehicleKind::Bench(bench) => {
             for (f, given) in [
                 ("start.position_m", v.start.position_m.is_some()),
                 ("start.yaw_rad", v.start.yaw_rad.is_some()),
@@ -183,11 +189,50 @@ pub(crate) fn resolve(
                 &c.multirotor_only(),
                 "a multirotor's gain: a bench has no such loop",
             )?;
+            let start = BenchStart {
+                z_m: v.start.z_m.unwrap_or(DEFAULT_BENCH_Z_M),
+                pitch_rad: v.start.pitch_rad.unwrap_or(0.0),
+            };
+            // A start or reference beyond a joint's stops would hold the bench on them, its
+            // rotors at full power, and still "complete".
+            for (joint, unit, start_field, start_value, reference_field, segments) in [
+                (
+                    &bench.lift_joint,
+                    "m",
+                    "start.z_m",
+                    start.z_m,
+                    "reference.z",
+                    &v.reference.z,
+                ),
+                (
+                    &bench.pitch_joint,
+                    "rad",
+                    "start.pitch_rad",
+                    start.pitch_rad,
+                    "reference.pitch",
+                    &v.reference.pitch,
+                ),
+            ] {
+                let Some((lower, upper)) = joint_limits(model, joint) else {
+                    continue;
+                };
+                let values = std::iter::once((start_field, start_value))
+                    .chain(segments.iter().map(|s| (reference_field, s.value)));
+                for (field, value) in values {
+                    if !(lower..=upper).contains(&value) {
+                        return Err((
+                            field.to_string(),
+                            format!(
+                                "{value} {unit} is outside the `{joint}` joint's limits \
+                                 [{lower}, {upper}] {unit} ({})",
+                                model.urdf_path.display()
+                            ),
+                        ));
+                    }
+                }
+            }
             Ok(VehicleConfig::Bench(BenchConfig {
-                start: BenchStart {
-                    z_m: v.start.z_m.unwrap_or(DEFAULT_BENCH_Z_M),
-                    pitch_rad: v.start.pitch_rad.unwrap_or(0.0),
-                },
+                start,
                 reference: v.reference.clone(),
                 control,
                 gains: c.bench(),

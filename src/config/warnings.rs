@@ -1,6 +1,7 @@
 //! Warnings for a world that runs but asks for something its numbers cannot give: a control
 //! pole at or above the Nyquist frequency of its control rate, a physics step too coarse for a
-//! motor's current time constant, a pad whose windings lie inside the ground. Each names the
+//! motor's current time constant, a pad whose windings lie inside the ground, a steady-state
+//! window that starts or ends past the run's end. Each names the
 //! field (with its line when the world has one), its value and the limit.
 
 use super::vehicle::VehicleConfig;
@@ -100,6 +101,37 @@ impl World {
                     });
                 }
             }
+        }
+        let duration_s = self.spec.duration_s;
+        for (i, w) in self.spec.metrics.steady_windows_s.iter().enumerate() {
+            let field = format!("metrics.steady_windows_s[{i}]");
+            let (value, message) = if w[0] >= duration_s {
+                (
+                    w[0],
+                    format!(
+                        "s (the start of [{}, {}] s) is at or after the run's end, the limit: its steady-state metrics stay empty",
+                        w[0], w[1]
+                    ),
+                )
+            } else if w[1] > duration_s {
+                (
+                    w[1],
+                    format!(
+                        "s (the end of [{}, {}] s) is after the run's end, the limit: its metrics cover [{}, {duration_s}] s only",
+                        w[0], w[1], w[0]
+                    ),
+                )
+            } else {
+                continue;
+            };
+            out.push(Warning {
+                path: self.path.clone(),
+                line: at(&field).or_else(|| at("metrics.steady_windows_s")),
+                field,
+                value,
+                limit: duration_s,
+                message,
+            });
         }
         if let Some(coil) = &self.spec.coil {
             let ground = &self.spec.ground;

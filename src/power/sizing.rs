@@ -16,7 +16,7 @@
 //! a test checks that its root is the stationary point of the simplified endurance.
 
 use crate::power::battery::DischargeLaw;
-use crate::power::vehicle_file::{G_M_S2, Vehicle};
+use crate::power::vehicle_file::{G_M_S2, SizingVehicle};
 use serde::Serialize;
 
 const INCH_M: f64 = 0.0254;
@@ -96,7 +96,7 @@ pub fn k_tip(solidity: f64, theta75_rad: f64) -> f64 {
 }
 
 /// The hover chain of `v` at take-off weight `weight_n`.
-pub fn hover(v: &Vehicle, weight_n: f64) -> HoverPrediction {
+pub fn hover(v: &SizingVehicle, weight_n: f64) -> HoverPrediction {
     let f = &v.file;
     let (rho, mu) = f.atmosphere.density_viscosity();
     let n = f.vehicle.rotors as f64;
@@ -193,7 +193,7 @@ pub struct SizingReport {
 }
 
 /// Endurance (min) at take-off weight `w` when the battery grows with it (eq. 28).
-pub fn endurance_at_weight(v: &Vehicle, w: f64) -> Option<f64> {
+pub fn endurance_at_weight(v: &SizingVehicle, w: f64) -> Option<f64> {
     let law = v.discharge_law()?;
     let w0 = v.empty_weight_n()?;
     let chi = v.weight_energy_ratio()?;
@@ -209,7 +209,7 @@ pub fn endurance_at_weight(v: &Vehicle, w: f64) -> Option<f64> {
 
 /// Maximises [`endurance_at_weight`]: a scan of W_0·(1, 6] brackets the maximum, a
 /// golden-section search refines it.
-pub fn best_endurance(v: &Vehicle) -> Option<BestEndurance> {
+pub fn best_endurance(v: &SizingVehicle) -> Option<BestEndurance> {
     let w0 = v.empty_weight_n()?;
     let t = |w: f64| endurance_at_weight(v, w).unwrap_or(0.0);
     let n = 400;
@@ -257,7 +257,7 @@ pub fn best_endurance(v: &Vehicle) -> Option<BestEndurance> {
 
 /// Coefficients q0, q1, q2, q4 of eq. (29). With `with_density` the factor ρ that a fresh
 /// derivation puts in q2 and q4 is included; without it they are as printed (eqs. 32–33).
-pub(crate) fn closed_form_coefficients(v: &Vehicle, with_density: bool) -> Option<[f64; 4]> {
+pub(crate) fn closed_form_coefficients(v: &SizingVehicle, with_density: bool) -> Option<[f64; 4]> {
     let f = &v.file;
     let (rho, mu) = f.atmosphere.density_viscosity();
     let n = f.vehicle.rotors as f64;
@@ -279,7 +279,7 @@ pub(crate) fn closed_form_coefficients(v: &Vehicle, with_density: bool) -> Optio
 }
 
 /// W*_be from eqs. (34)–(38).
-pub fn closed_form_best_weight(v: &Vehicle, with_density: bool) -> Option<f64> {
+pub fn closed_form_best_weight(v: &SizingVehicle, with_density: bool) -> Option<f64> {
     let [q0, q1, q2, q4] = closed_form_coefficients(v, with_density)?;
     let d0 = q2 * q2 + 12.0 * q4 * q0;
     let d1 = 2.0 * q2.powi(3) + 27.0 * q4 * q1 * q1 - 72.0 * q4 * q2 * q0;
@@ -291,7 +291,7 @@ pub fn closed_form_best_weight(v: &Vehicle, with_density: bool) -> Option<f64> {
 }
 
 /// The full report for a vehicle at its own take-off weight.
-pub fn report(v: &Vehicle) -> SizingReport {
+pub fn report(v: &SizingVehicle) -> SizingReport {
     let w = v.weight_n();
     let h = hover(v, w);
     let law = v.discharge_law();
@@ -319,7 +319,12 @@ pub fn report(v: &Vehicle) -> SizingReport {
 }
 
 /// Endurance against battery capacity for the plot: (C_0 in Ah, t_f in min) at W = W_0 + χ·V_0·C_0.
-pub fn endurance_curve(v: &Vehicle, from_ah: f64, to_ah: f64, step_ah: f64) -> Vec<(f64, f64)> {
+pub fn endurance_curve(
+    v: &SizingVehicle,
+    from_ah: f64,
+    to_ah: f64,
+    step_ah: f64,
+) -> Vec<(f64, f64)> {
     let (Some(w0), Some(chi), Some(v0)) = (
         v.empty_weight_n(),
         v.weight_energy_ratio(),
@@ -339,6 +344,6 @@ pub fn endurance_curve(v: &Vehicle, from_ah: f64, to_ah: f64, step_ah: f64) -> V
 }
 
 /// Mass of a vehicle at take-off, kg (for reports).
-pub fn mass_kg(v: &Vehicle) -> f64 {
+pub fn mass_kg(v: &SizingVehicle) -> f64 {
     v.weight_n() / G_M_S2
 }

@@ -208,9 +208,10 @@ pub struct Measured {
     pub endurance_min: Option<f64>,
 }
 
-/// A loaded, validated vehicle file.
+/// A vehicle as paper 001's sizing sees it: a loaded, validated vehicle file (not the simulated
+/// `sim::Vehicle`).
 #[derive(Debug, Clone)]
-pub struct Vehicle {
+pub struct SizingVehicle {
     /// The file.
     pub path: PathBuf,
     /// Its contents.
@@ -219,7 +220,7 @@ pub struct Vehicle {
     pub warnings: Vec<String>,
 }
 
-impl Vehicle {
+impl SizingVehicle {
     /// Reads and validates a vehicle file.
     pub fn load(path: &Path) -> Result<Self> {
         Self::from_source(path, &toml_util::read_text(path)?)
@@ -228,7 +229,7 @@ impl Vehicle {
     /// A vehicle from the text of a vehicle file; `path` names the file in errors.
     pub fn from_source(path: &Path, src: &str) -> Result<Self> {
         let file: VehicleFile = toml_util::from_str(path, src)?;
-        let mut v = Vehicle {
+        let mut v = SizingVehicle {
             path: path.to_path_buf(),
             file,
             warnings: Vec::new(),

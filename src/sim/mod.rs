@@ -405,7 +405,8 @@ impl Simulation {
     /// External control: the caller sets every rotor's speed reference (rad/s, rotor order)
     /// and the built-in controller is off until [`Self::release_rotors`]. The ESCs and motors
     /// still run, and so does the estimator. `vehicle` is a [`VehicleId`] or a name. A speed
-    /// beyond the motor's limit is clamped to it; a non-finite one is set to 0 and refused.
+    /// beyond the motor's limit is clamped to it; a negative or non-finite one is set to 0 and
+    /// refused (the vehicle and rotor named).
     pub fn command_rotor_speeds(
         &mut self,
         vehicle: impl VehicleKey,
@@ -421,10 +422,20 @@ impl Simulation {
             ));
         }
         rotors.command_speeds(omega_ref_rad_s);
-        let bad = omega_ref_rad_s.iter().position(|w| !w.is_finite());
+        let bad = omega_ref_rad_s
+            .iter()
+            .enumerate()
+            .find(|(_, w)| !(w.is_finite() && **w >= 0.0));
         *self.vehicles[i].mode_mut() = Mode::External;
         match bad {
-            Some(k) => Err(self.command_error(
+            Some((k, w)) if w.is_finite() => Err(self.command_error(
+                self.vehicles[i].name(),
+                format!(
+                    "rotor {} speed {w} rad/s is negative: its ESC turns it one way (set to 0)",
+                    k + 1
+                ),
+            )),
+            Some((k, _)) => Err(self.command_error(
                 self.vehicles[i].name(),
                 format!("rotor {} speed is not finite (set to 0)", k + 1),
             )),
@@ -441,11 +452,14 @@ impl Simulation {
     ) -> Result<()> {
         let i = self.index_of(vehicle)?;
         let rotors = self.vehicles[i].rotors_mut();
-        if thrust_n.len() != rotors.len() || thrust_n.iter().any(|f| !f.is_finite()) {
+        if thrust_n.len() != rotors.len() || thrust_n.iter().any(|f| !(f.is_finite() && *f >= 0.0))
+        {
             let n = rotors.len();
             return Err(self.command_error(
                 self.vehicles[i].name(),
-                format!("needs {n} finite thrusts, got {:?}", thrust_n),
+                format!(
+                    "needs {n} finite thrusts ≥ 0 N (a rotor pushes one way), got {thrust_n:?}"
+                ),
             ));
         }
         rotors.command_thrusts(thrust_n, None);

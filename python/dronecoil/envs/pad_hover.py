@@ -26,7 +26,10 @@ into the pack.
 **Termination** on a crash (any contact with the ground, the slab or another body), a tilt
 beyond 0.8 rad, a drift of more than 0.3 m off the pad's axis, a gap error beyond 0.15 m, or
 a run that cannot go on (the pack at its cut-off: ``info["failed"]``);
-**truncation** after ``max_episode_steps`` (500: 5 s).
+**truncation** after ``max_episode_steps`` (500: 5 s). ``info["reason"]`` says which:
+``"failed"``, ``"crashed"``, ``"tilted"``, ``"drifted"``, ``"lost"`` (the first that holds,
+in that order) or ``"truncated"``; ``None`` while the episode runs (the vector environment:
+one string per copy, ``""`` for those running).
 
 Episodes differ by their seed (the sensors' noise streams); every episode starts in the same
 hover, after 0.1 s on the vehicle's own controller (the estimator's first samples).
@@ -91,6 +94,11 @@ class _Ops:
             self.nonfinite = lambda v: not math.isfinite(v)
 
 
+#: What ends an episode, in the order ``info["reason"]`` names the first that holds: the run
+#: cannot go on, a crash, a tilt beyond 0.8 rad, a drift beyond 0.3 m, the gap lost.
+REASONS = ("failed", "crashed", "tilted", "drifted", "lost")
+
+
 def _outcome(ops: _Ops, raw, k: int, target_gap_m: float, a_sq_mean, crashed, failed):
     """Reward and termination from the truth columns (index ``k`` on) of an observation row or
     of the ``(n, m)`` observation's columns."""
@@ -107,7 +115,25 @@ def _outcome(ops: _Ops, raw, k: int, target_gap_m: float, a_sq_mean, crashed, fa
     drifted = ops.hypot(x, y) > 0.3
     lost = ops.nonfinite(gap) | (ops.abs(e_gap) > 0.15)
     terminated = crashed | tilted | drifted | lost | failed
-    return ops.where(failed, 0.0, reward), terminated, gap, p_batt
+    causes = {"failed": failed, "crashed": crashed, "tilted": tilted, "drifted": drifted, "lost": lost}
+    return ops.where(failed, 0.0, reward), terminated, gap, p_batt, causes
+
+
+def _reason(causes, truncated: bool) -> Optional[str]:
+    """Why an episode ended: its first cause in :data:`REASONS` order, ``"truncated"`` at the
+    step limit, ``None`` while it runs."""
+    for name in REASONS:
+        if bool(causes[name]):
+            return name
+    return "truncated" if truncated else None
+
+
+def _reasons(causes, truncated: np.ndarray) -> np.ndarray:
+    """:func:`_reason` of each copy, ``""`` for those that run on."""
+    out = np.where(truncated, "truncated", "").astype(object)
+    for name in reversed(REASONS):
+        out[np.asarray(causes[name], dtype=bool)] = name
+    return out
 
 
 class _Core:
@@ -204,11 +230,17 @@ class PadHoverEnv(gym.Env):
         failed = bool(c.batch.failed()[0])
         a_sq = float(a[0] @ a[0]) / a.shape[1]
         row = raw.tolist()
-        reward, terminated, gap, p_batt = _outcome(
+        reward, terminated, gap, p_batt, causes = _outcome(
             self._ops, row, c.k, c.target_gap_m, a_sq, crashed, failed
         )
         truncated = not terminated and c.steps[0] >= c.max_episode_steps
-        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
+        info = {
+            "crashed": crashed,
+            "failed": failed,
+            "gap_m": gap,
+            "p_battery_in_w": p_batt,
+            "reason": _reason(causes, truncated),
+        }
         return c.obs(raw), float(reward), bool(terminated), bool(truncated), info
 
 
@@ -261,15 +293,23 @@ class PadHoverVectorEnv(VectorEnv):
         c.steps += 1
         crashed = c.batch.contact_counts() > c.contacts0
         failed = c.batch.failed()
-        reward, terminated, gap, p_batt = _outcome(
+        reward, terminated, gap, p_batt, causes = _outcome(
             self._ops, raw.T, c.k, c.target_gap_m, np.mean(a * a, axis=1), crashed, failed
         )
         truncated = ~terminated & (c.steps >= c.max_episode_steps)
-        info = {"crashed": crashed, "failed": failed, "gap_m": gap, "p_battery_in_w": p_batt}
+        reason = _reasons(causes, truncated)
+        info = {
+            "crashed": crashed,
+            "failed": failed,
+            "gap_m": gap,
+            "p_battery_in_w": p_batt,
+            "reason": reason,
+        }
         if done.size:
             raw = c.reset(done, self._seeds(done.size))
             reward[done] = 0.0
             terminated[done] = False
             truncated[done] = False
+            reason[done] = ""
         self._done = terminated | truncated
         return c.obs(raw), reward, terminated, truncated, info

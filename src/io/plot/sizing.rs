@@ -3,12 +3,12 @@
 
 use crate::io::fonts;
 use crate::power::sizing::{best_endurance, endurance_curve};
-use crate::power::vehicle_file::Vehicle;
+use crate::power::vehicle_file::SizingVehicle;
 
 /// Draws endurance against capacity with the optimum (and the measured point) marked, as paper
 /// 001's Fig. 10.
 pub fn endurance(
-    v: &Vehicle,
+    v: &SizingVehicle,
     path: &std::path::Path,
     range_ah: (f64, f64, f64),
 ) -> Result<(), String> {

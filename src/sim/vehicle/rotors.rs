@@ -461,9 +461,9 @@ impl Rotors {
         }
     }
 
-    /// Commands speed references (rad/s, rotor order), each clamped to its motor's limit and
-    /// 0 when not finite, with the thrusts they give in free air; the required thrusts are left
-    /// as they were.
+    /// Commands speed references (rad/s, rotor order), each clamped to [0, its motor's limit]
+    /// and 0 when not finite, with the thrusts they give in free air; the required thrusts are
+    /// left as they were.
     pub(crate) fn command_speeds(&mut self, omega_ref_rad_s: &[f64]) {
         for ((r, c), w) in self
             .rotors
@@ -473,7 +473,7 @@ impl Rotors {
         {
             let max = r.motor.params.omega_max_rad_s;
             c.omega_ref_rad_s = if w.is_finite() {
-                w.clamp(-max, max)
+                w.clamp(0.0, max)
             } else {
                 0.0
             };
