@@ -106,7 +106,8 @@ enum Command {
     /// Figures (PNG) from a run's outputs: height and attitude with references and estimates,
     /// rotor currents, the link, laps, a fleet overview.
     Plot {
-        /// The run's output folder (`dronecoil run … --out DIR`).
+        /// The run's output folder (`dronecoil run … --out DIR`), or a sweep's (its headline
+        /// metric per run, as bars, into `sweep.png`).
         run_dir: PathBuf,
         /// Where to write the figures (default: RUN_DIR/figures).
         #[arg(long)]
@@ -431,6 +432,11 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
             None => None,
         },
     };
+    // The first case's world speaks for the sweep's warnings (a duration that ends before a
+    // steady window, a pole past Nyquist); a case that does not load is its row's error.
+    if let Some(Ok(w)) = cases.first().map(|c| World::load_with_overrides(world, c)) {
+        warn(&w);
+    }
     dronecoil::io::run::check_writable(out)?;
     let opts = SweepOptions {
         jobs,
@@ -812,9 +818,23 @@ pub fn run() -> anyhow::Result<()> {
         })?,
         Command::Plot { run_dir, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("figures"));
-            dronecoil::io::run::check_writable(&out)?;
-            for p in dronecoil::io::plot::plot_run(&run_dir, &out)? {
-                println!("  wrote {}", p.display());
+            let sweep_csv = dronecoil::io::sweep::csv_path(&run_dir);
+            if !run_dir.join("metrics.json").exists() && sweep_csv.exists() {
+                // A sweep's folder: its headline metric per run, as bars.
+                let rows = dronecoil::io::sweep::read_csv(&sweep_csv)?;
+                dronecoil::io::run::check_writable(&out)?;
+                let key = default_metric(&rows);
+                let png = out.join("sweep.png");
+                dronecoil::io::plot::sweep_bars(&rows, &key, &png)?;
+                println!(
+                    "  wrote {} ({key} per run; another metric: `dronecoil sweep … --plot FILE.png --plot-metric KEY`)",
+                    png.display()
+                );
+            } else {
+                dronecoil::io::run::check_writable(&out)?;
+                for p in dronecoil::io::plot::plot_run(&run_dir, &out)? {
+                    println!("  wrote {}", p.display());
+                }
             }
         }
         Command::SweepMerge { dirs, out } => sweep_merge(&dirs, &out)?,

@@ -148,6 +148,21 @@ fn a_sweep_draws_its_metric_per_run_as_bars() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("bench.z_est_mean_err_m"));
     assert_eq!(png_size(&png), (1200, 700));
     assert!(drawn(&png));
+    // `plot` on the sweep's folder draws the same metric's bars from its sweep.csv.
+    let plotted = bin()
+        .arg("plot")
+        .arg(tmp.path().join("sweep"))
+        .output()
+        .unwrap();
+    assert!(
+        plotted.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plotted.stderr)
+    );
+    let again = tmp.path().join("sweep/figures/sweep.png");
+    assert_eq!(png_size(&again), (1200, 700));
+    assert!(drawn(&again));
+    assert!(String::from_utf8_lossy(&plotted.stdout).contains("bench.z_est_mean_err_m"));
     let bad = bin()
         .args([
             "sweep",
