@@ -819,10 +819,10 @@ pub fn run() -> anyhow::Result<()> {
         Command::Plot { run_dir, out } => {
             let out = out.unwrap_or_else(|| run_dir.join("figures"));
             let sweep_csv = dronecoil::io::sweep::csv_path(&run_dir);
+            dronecoil::io::run::check_writable(&out)?;
             if !run_dir.join("metrics.json").exists() && sweep_csv.exists() {
                 // A sweep's folder: its headline metric per run, as bars.
                 let rows = dronecoil::io::sweep::read_csv(&sweep_csv)?;
-                dronecoil::io::run::check_writable(&out)?;
                 let key = default_metric(&rows);
                 let png = out.join("sweep.png");
                 dronecoil::io::plot::sweep_bars(&rows, &key, &png)?;
@@ -831,7 +831,6 @@ pub fn run() -> anyhow::Result<()> {
                     png.display()
                 );
             } else {
-                dronecoil::io::run::check_writable(&out)?;
                 for p in dronecoil::io::plot::plot_run(&run_dir, &out)? {
                     println!("  wrote {}", p.display());
                 }

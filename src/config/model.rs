@@ -340,7 +340,7 @@ impl Model {
                     .flat_map(|a| hubs.iter().map(move |b| (a, b)))
                     .map(|(a, b)| ((a.0 - x0) * (b.1 - y0) - (a.1 - y0) * (b.0 - x0)).abs())
                     .fold(0.0, f64::max);
-                if area <= 1e-9 * span2 || span2 == 0.0 {
+                if area <= 1e-9 * span2 {
                     return Err(side_err(
                         "rotor".into(),
                         "the rotor hubs lie on one line (seen from above): the rotors cannot \

@@ -141,7 +141,7 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
         ));
     }
     let mut written = Vec::new();
-    let mut fleet: Vec<(String, Columns)> = Vec::new();
+    let mut fleet: Vec<(String, Columns, Layout)> = Vec::new();
     for name in &names {
         let csv = run_dir.join(name).join("timeseries.csv");
         let c = Columns::read(&csv)?;
@@ -155,10 +155,19 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
         let metrics =
             crate::io::read_json::<serde_json::Value>(&run_dir.join(name).join("metrics.json"))
                 .unwrap_or_default();
+        let Some(layout) = Layout::of_header(c.names()) else {
+            return Err(Error::invalid(
+                csv,
+                "timeseries.csv",
+                format!(
+                    "the columns of `{name}`'s CSV are not those a vehicle of this version writes"
+                ),
+            ));
+        };
         let dir = out_dir.join(name);
         std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-        written.extend(vehicle_figures(name, &c, &metrics, &dir)?);
-        fleet.push((name.clone(), c));
+        written.extend(vehicle_figures(name, &c, &layout, &metrics, &dir)?);
+        fleet.push((name.clone(), c, layout));
     }
     if fleet.len() > 1 {
         let p = out_dir.join("fleet.png");
@@ -172,16 +181,10 @@ pub fn plot_run(run_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>> {
 fn vehicle_figures(
     name: &str,
     c: &Columns,
+    layout: &Layout,
     metrics: &serde_json::Value,
     dir: &Path,
 ) -> Result<Vec<PathBuf>> {
-    let Some(layout) = Layout::of_header(c.names()) else {
-        return Err(Error::invalid(
-            dir,
-            "timeseries.csv",
-            format!("the columns of `{name}`'s CSV are not those a vehicle of this version writes"),
-        ));
-    };
     let t = c.get(time_key()).unwrap_or(&[]);
     let mut out = Vec::new();
     // Height and attitude in mm and mrad.
@@ -192,7 +195,7 @@ fn vehicle_figures(
             &format!("{name}: height and pitch (paper 000, Fig. 7)"),
             t,
             c,
-            &layout,
+            layout,
             &[(columns::HEIGHT, 1e3, "mm"), (columns::PITCH, 1e3, "mrad")],
         )?,
         Table::Multirotor => table_figure(
@@ -200,7 +203,7 @@ fn vehicle_figures(
             &format!("{name}: height and attitude"),
             t,
             c,
-            &layout,
+            layout,
             &[
                 (columns::SURFACE, 1e3, "mm"),
                 (columns::ESTIMATED_TILT, 1e3, "mrad"),
@@ -215,7 +218,7 @@ fn vehicle_figures(
         &format!("{name}: rotor currents and ground effect"),
         t,
         c,
-        &layout,
+        layout,
         &[
             (columns::ROTOR_CURRENT, 1.0, ""),
             (columns::GE_FACTOR, 1.0, ""),
@@ -229,7 +232,7 @@ fn vehicle_figures(
             &format!("{name}: inductive link"),
             t,
             c,
-            &layout,
+            layout,
             &[
                 (columns::COUPLING, 1.0, ""),
                 (columns::LINK_POWER, 1.0, ""),
@@ -240,7 +243,7 @@ fn vehicle_figures(
     }
     if let Some(laps) = metrics["laps"].as_array().filter(|l| !l.is_empty()) {
         let p = dir.join("laps.png");
-        laps_figure(name, laps, t, &series(c, &layout, columns::SOC, 100.0), &p)
+        laps_figure(name, laps, t, &series(c, layout, columns::SOC, 100.0), &p)
             .map_err(|e| draw_err(&p, e))?;
         out.push(p.with_file_name("laps_energy.png"));
         out.push(p);
@@ -309,13 +312,8 @@ fn laps_figure(
 /// Each vehicle's track from above and its state of charge (or, without a battery that moves,
 /// its height) over time: the table's position panel (x, y, z in its order) and its
 /// state-of-charge panel.
-fn fleet_figure(fleet: &[(String, Columns)], path: &Path) -> Result<(), String> {
+fn fleet_figure(fleet: &[(String, Columns, Layout)], path: &Path) -> Result<(), String> {
     let empty: &[f64] = &[];
-    let shown: Vec<(&str, &Columns, Option<Layout>)> = fleet
-        .iter()
-        .take(16)
-        .map(|(n, c)| (n.as_str(), c, Layout::of_header(c.names())))
-        .collect();
     fn column<'a>(
         c: &'a Columns,
         l: &Layout,
@@ -335,8 +333,7 @@ fn fleet_figure(fleet: &[(String, Columns)], path: &Path) -> Result<(), String> 
         y_desc: "state of charge (or height z [m])".into(),
         lines: Vec::new(),
     };
-    for (k, (n, c, layout)) in shown.iter().enumerate() {
-        let Some(l) = layout else { continue };
+    for (k, (n, c, l)) in fleet.iter().take(16).enumerate() {
         let color = PALETTE[k % PALETTE.len()];
         if let (Some(x), Some(y)) = (
             column(c, l, columns::POSITION, 0),
