@@ -75,6 +75,19 @@ pub enum Error {
         /// Why the world refuses it (with a suggestion for a misspelt key).
         message: String,
     },
+    /// Cases of a sweep whose world cannot be built, found before its first run: a bad key or
+    /// value is one error before any work, not a table of failed rows.
+    #[error(
+        "{failed} of {total} cases of the sweep cannot be built (no run was started):\n{listing}"
+    )]
+    SweepCases {
+        /// Cases that failed.
+        failed: usize,
+        /// Cases of the sweep (or shard) checked.
+        total: usize,
+        /// The first few, a line each (`run N [overrides]: why`).
+        listing: String,
+    },
     /// The simulation produced a non-finite or out-of-limit state and was stopped.
     #[error("simulation diverged at t = {t_s:.4} s: {body} {quantity} = {value}")]
     Diverged {

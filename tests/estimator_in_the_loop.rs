@@ -154,10 +154,12 @@ fn loops_closed_on_the_estimate_stay_stable() {
 }
 
 #[test]
-fn a_failed_run_is_a_row_not_a_lost_sweep() {
+fn a_run_that_fails_once_started_is_a_row_not_a_lost_sweep() {
+    // Closed on the currents' estimate, the quadrotor's pack gives out at the pad slab's edge
+    // (t ≈ 30.6 s); the truth-fed run completes.
     let groups = [
-        parse_group("dt_s=0.001,0.5").unwrap(),
-        parse_group("duration_s=0.2").unwrap(),
+        parse_group("vehicle.quad.control.feedback=truth,estimate").unwrap(),
+        parse_group("duration_s=32").unwrap(),
     ];
     let out = tempfile::tempdir().unwrap();
     let opts = SweepOptions {
@@ -166,7 +168,7 @@ fn a_failed_run_is_a_row_not_a_lost_sweep() {
         ..SweepOptions::default()
     };
     let rows = run_sweep(
-        &common::path("worlds/bench_pad_offset.toml"),
+        &common::path("worlds/quad_hover_pad.toml"),
         &cases(&groups),
         &opts,
     )
@@ -174,16 +176,58 @@ fn a_failed_run_is_a_row_not_a_lost_sweep() {
     .rows;
     assert_eq!(rows.len(), 2);
     assert!(rows[0].error.is_none());
-    assert!(rows[1].error.as_deref().unwrap().contains("dt_s"));
+    assert!(
+        rows[1]
+            .error
+            .as_deref()
+            .unwrap()
+            .contains("battery cannot deliver")
+    );
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("sweep.csv");
     dronecoil::io::sweep::write_csv(&p, &rows).unwrap();
     let text = std::fs::read_to_string(&p).unwrap();
     let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
-    assert!(
-        header.contains(&"dt_s") && header.contains(&"duration_s") && header.contains(&"error")
-    );
-    assert!(header.contains(&"bench.z_track_rmse_m"));
+    assert!(header.contains(&"vehicle.quad.control.feedback") && header.contains(&"error"));
+    assert!(header.contains(&"quad.position_track_rmse_m"));
     assert!(header.contains(&"vehicle_steps_per_second"));
     assert_eq!(text.lines().count(), 3);
+}
+
+#[test]
+fn a_case_its_world_refuses_fails_the_sweep_before_any_run() {
+    let groups = [
+        parse_group("dt_s=0.001,0.5").unwrap(),
+        parse_group("duration_s=0.2").unwrap(),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sweep");
+    let opts = SweepOptions {
+        jobs: 2,
+        out_dir: out.clone(),
+        ..SweepOptions::default()
+    };
+    let err = run_sweep(
+        &common::path("worlds/bench_pad_offset.toml"),
+        &cases(&groups),
+        &opts,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            dronecoil::Error::SweepCases {
+                failed: 1,
+                total: 2,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let text = err.to_string();
+    assert!(
+        text.contains("run 1 [dt_s=0.5 duration_s=0.2]") && text.contains("dt_s"),
+        "{text}"
+    );
+    assert!(!out.exists(), "nothing is written before the sweep can run");
 }

@@ -365,3 +365,66 @@ fn a_pad_or_inverter_value_out_of_range_is_refused_at_load() {
         }
     }
 }
+
+/// A link's refused mass or inertia is reported at its `<mass>` or `<inertia>` line, where the
+/// mistake is, not at the `<link>` line above it.
+#[test]
+fn a_negative_link_mass_is_refused_at_its_mass_element() {
+    let models = common::root().join("models");
+    let urdf = std::fs::read_to_string(models.join("quadrotor.urdf")).expect("urdf");
+    let sidecar = std::fs::read_to_string(models.join("quadrotor.toml")).expect("sidecar");
+    let path = models.join("quadrotor.urdf");
+    for (from, to, element) in [
+        ("<mass value=\"1.6\"/>", "<mass value=\"-1.6\"/>", "<mass"),
+        ("ixx=\"0.0120\"", "ixx=\"-0.0120\"", "<inertia"),
+    ] {
+        assert_eq!(urdf.matches(from).count(), 1, "{from} is in the file once");
+        let bad = urdf.replace(from, to);
+        let want = bad
+            .lines()
+            .position(|l| l.contains(to))
+            .expect("the changed line")
+            + 1;
+        assert!(bad.lines().nth(want - 1).unwrap().contains(element));
+        match dronecoil::config::model::Model::from_sources(&path, &bad, &sidecar) {
+            Err(Error::Invalid { field, line, .. }) => {
+                assert!(field.starts_with("link `base` inertial"), "{field}");
+                assert_eq!(line, Some(want), "{field}");
+            }
+            other => panic!("{to} was not refused at its line: {other:?}"),
+        }
+    }
+}
+
+/// A multirotor must start and fly in the air: a start below the ground's top or a waypoint
+/// inside a static box is refused at load, naming the field and the box.
+#[test]
+fn a_start_underground_or_a_waypoint_inside_a_box_is_refused() {
+    let world = common::root().join("worlds/quad_hover_pad.toml");
+    let refused = |key: &str, value: &str| {
+        let ov = vec![(key.to_string(), value.to_string())];
+        match dronecoil::World::load_with_overrides(&world, &ov) {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("{key}={value} was accepted"),
+        }
+    };
+    let e = refused("vehicle.quad.start.position_m", "[0.0, 0.0, -1.0]");
+    assert!(e.contains("below the ground's top at z = 0 m"), "{e}");
+    // The pad slab is 0.7 m × 0.7 m × 3 cm on the ground at the origin.
+    let e = refused("vehicle.quad.start.position_m", "[0.2, -0.2, 0.02]");
+    assert!(e.contains("inside the static box `pad_slab`"), "{e}");
+    let e = refused(
+        "vehicle.quad.trajectory.waypoints",
+        "[{ position_m = [0.0, 0.0, 0.155], speed_m_s = 0.05 }, { position_m = [0.3, 0.3, 0.01], speed_m_s = 0.05 }]",
+    );
+    assert!(
+        e.contains("[0.3, 0.3, 0.01] m") && e.contains("pad_slab"),
+        "{e}"
+    );
+    // Just above the slab's top (3 cm) and just off its edge are in the air.
+    for p in ["[0.0, 0.0, 0.031]", "[0.36, 0.0, 0.01]"] {
+        let ov = vec![("vehicle.quad.start.position_m".to_string(), p.to_string())];
+        dronecoil::World::load_with_overrides(&world, &ov)
+            .unwrap_or_else(|e| panic!("{p} is in the air: {e}"));
+    }
+}

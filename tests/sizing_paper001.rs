@@ -1,5 +1,5 @@
 //! Paper 001's hover chain, endurance and battery sizing against the values re-derived in
-//! shared/reference.md and the paper's own tables.
+//! docs/guide/src/reference.md (worked by hand) and the paper's own tables.
 
 mod common;
 

@@ -53,6 +53,13 @@ enum Command {
         /// Threads for the per-vehicle stages of a fleet (1: one; 0: every core).
         #[arg(long, default_value_t = 1)]
         threads: usize,
+        /// Print the world's summary only (steps, fleet totals, what stopped the run), no
+        /// vehicle's lines.
+        #[arg(long, short, conflicts_with = "verbose")]
+        quiet: bool,
+        /// Print every vehicle's lines (by default a fleet prints its first 8).
+        #[arg(long, short)]
+        verbose: bool,
     },
     /// Show the pose-table cache (where it is, its files), or clear it.
     Cache {
@@ -164,7 +171,8 @@ enum Command {
     },
     /// Hover power, endurance and the best-endurance battery of a vehicle (paper 001).
     Sizing {
-        /// Vehicle file(s) from models/vehicles/ (several with --table).
+        /// Vehicle file(s) from models/vehicles/ (several with --table, or a folder: its
+        /// `.toml` files in name order).
         #[arg(required = true)]
         vehicles: Vec<PathBuf>,
         /// Print one JSON object instead of the table.
@@ -260,20 +268,43 @@ fn sizing(
     use dronecoil::power::sizing;
     use dronecoil::power::vehicle_file::SizingVehicle;
     if table {
+        let mut files = Vec::new();
+        for p in vehicles {
+            if p.is_dir() {
+                let mut inside: Vec<PathBuf> = std::fs::read_dir(p)
+                    .with_context(|| format!("reading {}", p.display()))?
+                    .filter_map(|e| e.ok().map(|e| e.path()))
+                    .filter(|f| f.extension().is_some_and(|x| x == "toml"))
+                    .collect();
+                inside.sort();
+                files.extend(inside);
+            } else {
+                files.push(p.clone());
+            }
+        }
+        let loaded = files
+            .iter()
+            .map(|p| SizingVehicle::load(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let reports: Vec<_> = loaded.iter().map(sizing::report).collect();
+        let width = reports
+            .iter()
+            .map(|r| r.name.chars().count())
+            .chain([7])
+            .max()
+            .unwrap_or(7);
         println!(
-            "{:<34} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
+            "{:<width$} {:>9} {:>9} {:>7} {:>9} {:>9} {:>7}",
             "vehicle", "P_b [W]", "meas.", "err %", "t_f [min]", "meas.", "err %"
         );
-        for path in vehicles {
-            let v = SizingVehicle::load(path)?;
-            let r = sizing::report(&v);
-            let err = |p: Option<f64>, m: Option<f64>| match (p, m) {
-                (Some(p), Some(m)) => format!("{:+.2}", (p / m - 1.0) * 100.0),
-                _ => "—".into(),
-            };
-            let num = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.2}"));
+        let err = |p: Option<f64>, m: Option<f64>| match (p, m) {
+            (Some(p), Some(m)) => format!("{:+.2}", (p / m - 1.0) * 100.0),
+            _ => "—".into(),
+        };
+        let num = |x: Option<f64>| x.map_or("—".to_string(), |v| format!("{v:.2}"));
+        for r in &reports {
             println!(
-                "{:<34} {:>9.1} {:>9} {:>7} {:>9} {:>9} {:>7}",
+                "{:<width$} {:>9.1} {:>9} {:>7} {:>9} {:>9} {:>7}",
                 r.name,
                 r.hover.battery_power_w,
                 num(r.measured_battery_power_w),
@@ -282,9 +313,9 @@ fn sizing(
                 num(r.measured_endurance_min),
                 err(r.endurance_min, r.measured_endurance_min),
             );
-            for w in &v.warnings {
-                eprintln!("warning: {w}");
-            }
+        }
+        for w in loaded.iter().flat_map(|v| &v.warnings) {
+            eprintln!("warning: {w}");
         }
         return Ok(());
     }
@@ -472,7 +503,7 @@ fn sweep(a: SweepArgs) -> anyhow::Result<()> {
             Some(k) => k.to_string(),
             None => default_metric(rows),
         };
-        dronecoil::io::plot::sweep_bars(rows, &key, png)?;
+        dronecoil::io::plot::sweep_bars(rows, &key, out, png)?;
         println!("  wrote {} ({key})", png.display());
     }
     if outcome.stopped > 0 {
@@ -725,6 +756,8 @@ pub fn run() -> anyhow::Result<()> {
             seed,
             set,
             threads,
+            quiet,
+            verbose,
         } => {
             let mut overrides = parse_set(&set)?;
             if let Some(d) = duration {
@@ -753,14 +786,36 @@ pub fn run() -> anyhow::Result<()> {
             let outcome = run_world(&w, &opts)?;
             println!("{}", world.display());
             print!("{}", outcome.metrics.summary());
-            // A fleet prints its first vehicles; every vehicle's metrics are in its folder.
-            const SHOWN: usize = 8;
-            for (name, m) in outcome.vehicles.iter().take(SHOWN) {
+            // A fleet prints its first vehicles (all with --verbose, none with --quiet); every
+            // vehicle's metrics are in its folder.
+            let shown = match (quiet, verbose) {
+                (true, _) => 0,
+                (_, true) => usize::MAX,
+                _ => 8,
+            };
+            for (name, m) in outcome.vehicles.iter().take(shown) {
                 println!(" {name}");
                 print!("{}", m.summary());
             }
-            if outcome.vehicles.len() > SHOWN {
-                println!(" … and {} more vehicles", outcome.vehicles.len() - SHOWN);
+            let hidden = outcome.vehicles.len().saturating_sub(shown);
+            if hidden > 0 {
+                let s = if hidden == 1 { "" } else { "s" };
+                println!(" … and {hidden} more vehicle{s} (--verbose prints them)");
+                // The hidden vehicles' flags, so that none is lost with its lines.
+                let unsteady: Vec<&str> = outcome
+                    .vehicles
+                    .iter()
+                    .skip(shown)
+                    .filter(|(_, m)| m.saturation().saturated_steady_s > 0.0)
+                    .map(|(n, _)| n.as_str())
+                    .collect();
+                if !unsteady.is_empty() {
+                    println!(
+                        "  NOT STEADY: {} of them saturated inside the steady windows: {}",
+                        unsteady.len(),
+                        unsteady.join(", ")
+                    );
+                }
             }
             println!(
                 "  wrote {}/metrics.json and <vehicle>/timeseries.csv, <vehicle>/metrics.json",
@@ -825,7 +880,7 @@ pub fn run() -> anyhow::Result<()> {
                 let rows = dronecoil::io::sweep::read_csv(&sweep_csv)?;
                 let key = default_metric(&rows);
                 let png = out.join("sweep.png");
-                dronecoil::io::plot::sweep_bars(&rows, &key, &png)?;
+                dronecoil::io::plot::sweep_bars(&rows, &key, &run_dir, &png)?;
                 println!(
                     "  wrote {} ({key} per run; another metric: `dronecoil sweep … --plot FILE.png --plot-metric KEY`)",
                     png.display()

@@ -480,4 +480,18 @@ fn a_steady_window_past_the_runs_end_is_warned() {
     let world = common::root().join("worlds/bench_table2.toml");
     let (ok, stderr) = dronecoil(&["check", world.to_str().unwrap(), "--set", "duration_s=5"]);
     assert!(ok && stderr.contains("steady_windows_s[0]"), "{stderr}");
+    // The run's summary says why its steady figures are empty.
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_dronecoil"))
+        .args(["run", world.to_str().unwrap(), "--duration", "5", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(
+        stdout.contains("z track RMSE                  —")
+            && stdout.contains("no sample fell in the steady windows 10–20 s"),
+        "{stdout}"
+    );
 }

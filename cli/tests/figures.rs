@@ -34,6 +34,40 @@ fn pixel_variance(path: &Path) -> f64 {
         / n
 }
 
+/// The text chunks (`iTXt`) of a PNG by keyword: a figure's `Title` and `Description` (a line
+/// per panel: its axes and its lines).
+fn png_text(path: &Path) -> std::collections::BTreeMap<String, String> {
+    let b = std::fs::read(path).unwrap();
+    let mut out = std::collections::BTreeMap::new();
+    let mut i = 8;
+    while i + 8 <= b.len() {
+        let n = u32::from_be_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]) as usize;
+        let (kind, data) = (&b[i + 4..i + 8], &b[i + 8..i + 8 + n]);
+        if kind == b"iTXt" {
+            let key_end = data.iter().position(|c| *c == 0).unwrap();
+            let key = String::from_utf8(data[..key_end].to_vec()).unwrap();
+            // Keyword, NUL, compression flag and method, language and translated keyword (NUL
+            // each), then the text.
+            let mut rest = &data[key_end + 3..];
+            for _ in 0..2 {
+                let z = rest.iter().position(|c| *c == 0).unwrap();
+                rest = &rest[z + 1..];
+            }
+            out.insert(key, String::from_utf8(rest.to_vec()).unwrap());
+        }
+        i += 12 + n;
+    }
+    out
+}
+
+/// The `Description` line of a figure's panel whose y axis is `y_desc`.
+fn panel_line(path: &Path, y_desc: &str) -> Option<String> {
+    png_text(path)["Description"]
+        .lines()
+        .find(|l| l.starts_with(&format!("panel: {y_desc} |")))
+        .map(str::to_string)
+}
+
 /// A drawn figure: well above the variance of a blank page, and of a page with only a frame.
 fn drawn(path: &Path) -> bool {
     pixel_variance(path) > 100.0
@@ -81,11 +115,92 @@ fn a_run_and_a_fleet_are_drawn_per_vehicle_with_an_overview() {
             assert!(drawn(&p), "{} has content", p.display());
         }
     }
-    let (w, h) = png_size(&figs.join("states.png").with_file_name("quad1/states.png"));
-    // A multirotor's states: the table's height-above-the-surface, current-based tilt and
-    // attitude panels.
-    assert_eq!((w, h), (1200, 960), "three panels");
+    let states = figs.join("quad1/states.png");
+    // A multirotor's states: world z, then the table's height-above-the-surface, current-based
+    // tilt and attitude panels, each on its own axis.
+    assert_eq!(png_size(&states), (1200, 1260), "four panels");
+    assert!(panel_line(&states, "z, world frame [m]").is_some());
+    assert!(panel_line(&states, "height above the surface [mm]").is_some());
     assert!(drawn(&figs.join("fleet.png")) && drawn(&figs.join("fleet_tracks.png")));
+    // Every title names the world and the run (its folder).
+    for f in [
+        "quad1/states.png",
+        "quad1/laps_energy.png",
+        "fleet.png",
+        "fleet_tracks.png",
+    ] {
+        let title = &png_text(&figs.join(f))["Title"];
+        assert!(
+            title.ends_with("— world fleet_patrol, run fleet"),
+            "{f}: {title}"
+        );
+    }
+    // quad1 starts parked 1.5 m up, out of ground effect (its CSV's flag says so): its
+    // estimates are shaded out there, in the panels that hold them and only those.
+    let table = std::fs::read_to_string(run.join("quad1/timeseries.csv")).unwrap();
+    let mut rows = table.lines();
+    let ge = rows
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|h| h == "in_ge")
+        .unwrap();
+    assert!(rows.any(|r| r.split(',').nth(ge) == Some("0")));
+    let surface = panel_line(&states, "height above the surface [mm]").unwrap();
+    assert!(
+        surface.contains("| shaded: out of ground effect"),
+        "{surface}"
+    );
+    let world_z = panel_line(&states, "z, world frame [m]").unwrap();
+    assert!(!world_z.contains("shaded"), "{world_z}");
+    // The fleet's state of charge in %, its heights on their own axis, a line per vehicle.
+    let fleet = figs.join("fleet.png");
+    let soc = panel_line(&fleet, "state of charge [%]").expect("a state-of-charge panel in %");
+    assert!(
+        soc.contains("quad1; quad2; quad3; quad4; quad5; quad6"),
+        "{soc}"
+    );
+    assert!(panel_line(&fleet, "height above the surface [m]").is_some());
+    assert!(!png_text(&fleet)["Description"].contains("(or height"));
+    // The tracks: all six, x and y at one scale.
+    let tracks = png_text(&figs.join("fleet_tracks.png"))["Description"].clone();
+    assert!(
+        tracks.contains("px/m across and up") && tracks.contains("quad6"),
+        "{tracks}"
+    );
+    // The world's five pads (worlds/fleet_patrol.toml: every 1.2 m along y = 0), where its
+    // file puts them.
+    assert!(
+        tracks.contains(
+            "pads: pad1 (-2.4, 0); pad2 (-1.2, 0); pad3 (0, 0); pad4 (1.2, 0); pad5 (2.4, 0)"
+        ),
+        "{tracks}"
+    );
+    // Energy per lap: grouped bars, drawn and received each on its own axis, in kJ, the values
+    // those of quad1's metrics.json.
+    let laps = png_text(&figs.join("quad1/laps_energy.png"))["Description"].clone();
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(run.join("quad1/metrics.json")).unwrap()).unwrap();
+    let drawn_kj = m["laps"][0]["energy_drawn_j"].as_f64().unwrap() / 1e3;
+    let (d, r) = laps.split_once('\n').expect("two sets of bars");
+    assert!(
+        d.contains("y: energy drawn per lap [kJ]") && d.contains("categories: lap 1"),
+        "{d}"
+    );
+    assert!(r.contains("y: energy received per lap [kJ]"), "{r}");
+    let first: f64 = d
+        .split("values: ")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (first - drawn_kj).abs() < 1e-9,
+        "{first} kJ against {drawn_kj} kJ"
+    );
 
     // A blank page is not taken for a figure.
     let blank = tmp.path().join("blank.png");
@@ -162,6 +277,44 @@ fn a_sweep_draws_its_metric_per_run_as_bars() {
     let again = tmp.path().join("sweep/figures/sweep.png");
     assert_eq!(png_size(&again), (1200, 700));
     assert!(drawn(&again));
+    // The bars in the metric's display unit (mm), under its label; the title names the world
+    // (sweep.json's) and the sweep.
+    let text = png_text(&again);
+    assert!(
+        text["Title"].ends_with("— world bench_table2, sweep sweep"),
+        "{}",
+        text["Title"]
+    );
+    let d = &text["Description"];
+    assert!(d.contains("| y: bench: z est mean err [mm] |"), "{d}");
+    let table = std::fs::read_to_string(tmp.path().join("sweep/sweep.csv")).unwrap();
+    let mut rows = table.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let col = header
+        .iter()
+        .position(|h| *h == "bench.z_est_mean_err_m")
+        .unwrap();
+    let metres: f64 = rows
+        .next()
+        .unwrap()
+        .split(',')
+        .nth(col)
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mm: f64 = d
+        .split("values: ")
+        .nth(1)
+        .unwrap()
+        .split(';')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (mm - 1e3 * metres).abs() < 1e-9,
+        "{mm} mm against {metres} m"
+    );
     assert!(String::from_utf8_lossy(&plotted.stdout).contains("bench.z_est_mean_err_m"));
     let bad = bin()
         .args([

@@ -370,10 +370,12 @@ fn sigterm_stops_a_sweep_keeping_its_table_and_the_runs_for_resume() {
 fn a_sweep_with_a_failed_run_writes_every_row_and_exits_non_zero() {
     let dir = tempfile::tempdir().expect("a temporary folder");
     let out = dir.path().join("sweep");
-    // The second case has a negative duration: that run fails at load, the first runs.
+    // Closed on the currents' estimate the pack gives out at the slab's edge (t ≈ 30.6 s): that
+    // run fails once started; the truth-fed one completes.
     let o = bin()
-        .args(["sweep", "worlds/bench_hover_pitch.toml"])
-        .args(["--set", "duration_s=0.2,-1", "--out"])
+        .args(["sweep", "worlds/quad_hover_pad.toml"])
+        .args(["--set", "vehicle.quad.control.feedback=truth,estimate"])
+        .args(["--set", "duration_s=32", "--out"])
         .arg(&out)
         .output()
         .expect("the binary runs");
@@ -383,7 +385,8 @@ fn a_sweep_with_a_failed_run_writes_every_row_and_exits_non_zero() {
         "a failed run must fail the sweep: {stderr}"
     );
     assert!(
-        stderr.contains("failed runs:") && stderr.contains("run 1 [duration_s=-1]"),
+        stderr.contains("failed runs:")
+            && stderr.contains("run 1 [vehicle.quad.control.feedback=estimate duration_s=32]"),
         "the failures are listed: {stderr}"
     );
     let rows = read_csv(&dronecoil::io::sweep::csv_path(&out)).expect("sweep.csv is written");
@@ -393,6 +396,30 @@ fn a_sweep_with_a_failed_run_writes_every_row_and_exits_non_zero() {
         rows[1]
             .error
             .as_deref()
-            .is_some_and(|e| e.contains("duration_s"))
+            .is_some_and(|e| e.contains("battery cannot deliver"))
+    );
+}
+
+#[test]
+fn a_sweep_with_a_bad_key_fails_before_its_first_run() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let out = dir.path().join("sweep");
+    // The case: `ca_scales` for `ca_scale`, in every case.
+    let o = bin()
+        .args(["sweep", "worlds/bench_table2.toml"])
+        .args(["--set", "vehicle.bench.estimator.ca_scales=1,1.05", "--out"])
+        .arg(&out)
+        .output()
+        .expect("the binary runs");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("2 of 2 cases of the sweep cannot be built (no run was started)")
+            && stderr.contains("did you mean `ca_scale`?"),
+        "{stderr}"
+    );
+    assert!(
+        !dronecoil::io::sweep::csv_path(&out).exists(),
+        "no table of failed rows"
     );
 }

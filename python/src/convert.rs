@@ -89,6 +89,7 @@ pub fn error(e: Error) -> PyErr {
         | Error::Invalid { .. }
         | Error::UnknownName { .. }
         | Error::Override { .. }
+        | Error::SweepCases { .. }
         | Error::Io { .. } => WorldError::new_err(message),
         Error::Diverged { .. } | Error::Battery { .. } | Error::Interrupted { .. } => {
             SimulationError::new_err(message)

@@ -123,6 +123,13 @@ pub struct Model {
 }
 
 impl Model {
+    /// The `[lower, upper]` limits of joint `name` as its URDF gives them (`None`: no such
+    /// joint, or no limits: URDF's default of `0, 0`).
+    pub(crate) fn joint_limits(&self, name: &str) -> Option<(f64, f64)> {
+        let j = self.robot.joints.iter().find(|j| j.name == name)?;
+        (j.limit.lower < j.limit.upper).then_some((j.limit.lower, j.limit.upper))
+    }
+
     /// Loads `urdf_path` and its sidecar (same path, `.toml` extension).
     pub fn load(urdf_path: &Path) -> Result<Self> {
         let urdf_src = toml_util::read_text(urdf_path)?;
@@ -152,18 +159,6 @@ impl Model {
     }
 
     fn validate(&self, urdf_src: &str, side_src: &str) -> Result<()> {
-        let urdf_err = |field: String, message: String| {
-            let line = field
-                .split('`')
-                .nth(1)
-                .and_then(|name| find_line(urdf_src, &format!("name=\"{name}\"")));
-            Error::Invalid {
-                path: self.urdf_path.clone(),
-                line,
-                field,
-                message,
-            }
-        };
         for joint in &self.robot.joints {
             let o = &joint.origin;
             if o.xyz.iter().chain(o.rpy.iter()).any(|v| !v.is_finite()) {
@@ -189,9 +184,17 @@ impl Model {
             let i = &link.inertial;
             let m = i.mass.value;
             let has_mass = m != 0.0 || i.inertia.ixx != 0.0;
+            let at_element = |element: &str, field: &str, message: String| Error::Invalid {
+                path: self.urdf_path.clone(),
+                line: find_link_element_line(urdf_src, &link.name, element)
+                    .or_else(|| find_line(urdf_src, &format!("name=\"{}\"", link.name))),
+                field: format!("link `{}` {field}", link.name),
+                message,
+            };
             if has_mass && !(m.is_finite() && m > 0.0) {
-                return Err(urdf_err(
-                    format!("link `{}` inertial.mass", link.name),
+                return Err(at_element(
+                    "mass",
+                    "inertial.mass",
                     format!("must be finite and > 0, got {m}"),
                 ));
             }
@@ -199,14 +202,16 @@ impl Model {
             let d = [t.ixx, t.iyy, t.izz];
             if has_mass {
                 if d.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
-                    return Err(urdf_err(
-                        format!("link `{}` inertial.inertia", link.name),
+                    return Err(at_element(
+                        "inertia",
+                        "inertial.inertia",
                         format!("diagonal must be finite and > 0, got {d:?}"),
                     ));
                 }
                 if d[0] + d[1] < d[2] || d[1] + d[2] < d[0] || d[0] + d[2] < d[1] {
-                    return Err(urdf_err(
-                        format!("link `{}` inertial.inertia", link.name),
+                    return Err(at_element(
+                        "inertia",
+                        "inertial.inertia",
                         format!("violates the triangle inequality, {d:?}"),
                     ));
                 }
@@ -440,7 +445,7 @@ pub(crate) fn resolve_mesh(
     }
     let rel = filename.strip_prefix("file://").unwrap_or(filename);
     let dir = urdf_path.parent().unwrap_or_else(|| Path::new("."));
-    let path = dir.join(rel);
+    let path = crate::util::path::relative_to(dir, Path::new(rel));
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -459,6 +464,32 @@ pub(crate) fn resolve_mesh(
 
 fn find_line(src: &str, needle: &str) -> Option<usize> {
     src.find(needle).map(|o| toml_util::line_col(src, o).0)
+}
+
+/// 1-based line of the `<element` inside the `<link name="link">` element of URDF text (the
+/// `<mass>` of a link whose mass is refused, not the link's own line).
+fn find_link_element_line(src: &str, link: &str, element: &str) -> Option<usize> {
+    let needle = format!("name=\"{link}\"");
+    let start = src.match_indices(&needle).map(|(o, _)| o).find(|&o| {
+        src[..o]
+            .rfind('<')
+            .is_some_and(|tag| src[tag..o].trim_end().starts_with("<link"))
+    })?;
+    let end = src[start..]
+        .find("</link>")
+        .map_or(src.len(), |e| start + e);
+    let open = format!("<{element}");
+    let at = src[start..end]
+        .match_indices(&open)
+        .map(|(o, _)| start + o)
+        .find(|&o| {
+            // `<inertia` is not `<inertial`: the name ends at a space, `/` or `>`.
+            src[o + open.len()..]
+                .chars()
+                .next()
+                .is_some_and(|c| c.is_whitespace() || c == '/' || c == '>')
+        })?;
+    Some(toml_util::line_col(src, at).0)
 }
 
 /// Parses URDF text, reporting malformed XML with its line (from xml-rs' position) and schema

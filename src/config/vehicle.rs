@@ -115,12 +115,6 @@ pub struct MultirotorConfig {
     pub gains: MultirotorGains,
 }
 
-/// The `[lower, upper]` limits of `model`'s joint `name`, when it has a range.
-fn joint_limits(model: &Model, name: &str) -> Option<(f64, f64)> {
-    let j = model.robot.joints.iter().find(|j| j.name == name)?;
-    (j.limit.lower < j.limit.upper).then_some((j.limit.lower, j.limit.upper))
-}
-
 /// Resolves entry `v` (grid offset `offset_m` applied to a multirotor's start and waypoints)
 /// against `model`'s kind; the error is the field at fault and why.
 pub(crate) fn resolve(
@@ -213,7 +207,7 @@ pub(crate) fn resolve(
                     &v.reference.pitch,
                 ),
             ] {
-                let Some((lower, upper)) = joint_limits(model, joint) else {
+                let Some((lower, upper)) = model.joint_limits(joint) else {
                     continue;
                 };
                 let values = std::iter::once((start_field, start_value))

@@ -200,6 +200,22 @@ pub struct StaticBoxSpec {
 }
 
 impl StaticBoxSpec {
+    /// Whether world point `p_m` is strictly inside the box.
+    pub(crate) fn contains(&self, p_m: [f64; 3]) -> bool {
+        let (s, c) = self.yaw_rad.sin_cos();
+        let d = [
+            p_m[0] - self.center_m[0],
+            p_m[1] - self.center_m[1],
+            p_m[2] - self.center_m[2],
+        ];
+        // The point in the box's frame: rotated back by its yaw.
+        let local = [c * d[0] + s * d[1], -s * d[0] + c * d[1], d[2]];
+        local
+            .iter()
+            .zip(self.size_m)
+            .all(|(x, size)| x.abs() < size / 2.0)
+    }
+
     /// The box `name` centred at `center_m` (m) in the world, `size_m` (m, full sides) in x, y
     /// and z, aligned with the world's axes.
     pub fn new(name: impl Into<String>, center_m: [f64; 3], size_m: [f64; 3]) -> Self {
@@ -499,7 +515,7 @@ impl World {
     /// (the simulation's build takes the same parse).
     fn read_coils(&self) -> Result<()> {
         let read = |file: &Path, at: &dyn Fn(String) -> Error| {
-            let path = self.base_dir().join(file);
+            let path = crate::util::path::relative_to(self.base_dir(), file);
             crate::wpt::coil::Coil::load_shared(&path)
                 .map(drop)
                 .map_err(|e| match e {
@@ -654,7 +670,7 @@ impl World {
         let mut models: HashMap<PathBuf, Arc<Model>> = HashMap::new();
         let mut out: Vec<VehicleEntry> = Vec::new();
         for (i, v) in self.spec.vehicles.iter().enumerate() {
-            let path = self.base_dir().join(&v.model);
+            let path = crate::util::path::relative_to(self.base_dir(), &v.model);
             let model = match models.get(&path) {
                 Some(m) => m.clone(),
                 None => {
@@ -697,6 +713,8 @@ impl World {
                 let offset_m = grid.offset_m(k);
                 let config = super::vehicle::resolve(v, &model, offset_m)
                     .map_err(|(field, m)| self.invalid_vehicle(i, &field, m))?;
+                self.inside_the_world(v, &name, &config)
+                    .map_err(|(field, m)| self.invalid_vehicle(i, &field, m))?;
                 out.push(VehicleEntry {
                     name,
                     entry_index: i,
@@ -709,6 +727,50 @@ impl World {
             }
         }
         Ok(out)
+    }
+}
+
+impl World {
+    /// A multirotor's start and waypoints must be in the air: above the ground's top and
+    /// outside every static box (a start inside one would be thrown out by the contact solver,
+    /// a waypoint inside one can only be reached by a crash). The error is the field at fault.
+    fn inside_the_world(
+        &self,
+        v: &VehicleSpec,
+        name: &str,
+        config: &VehicleConfig,
+    ) -> Result<(), (String, String)> {
+        let VehicleConfig::Multirotor(m) = config else {
+            return Ok(());
+        };
+        let start_field = if v.start.position_m.is_some() {
+            "start.position_m"
+        } else {
+            "trajectory.waypoints[0].position_m"
+        };
+        let waypoints = m.trajectory.iter().flat_map(|t| t.waypoints.iter());
+        let points = std::iter::once((start_field.to_string(), m.start.position_m)).chain(
+            waypoints.enumerate().map(|(k, w)| {
+                (
+                    format!("trajectory.waypoints[{k}].position_m"),
+                    w.position_m,
+                )
+            }),
+        );
+        let g = &self.spec.ground;
+        for (field, p) in points {
+            let at = format!("[{}, {}, {}] m (vehicle `{name}`)", p[0], p[1], p[2]);
+            if g.enabled && p[2] < g.height_m {
+                return Err((
+                    field,
+                    format!("{at} is below the ground's top at z = {} m", g.height_m),
+                ));
+            }
+            if let Some(b) = self.spec.static_boxes.iter().find(|b| b.contains(p)) {
+                return Err((field, format!("{at} is inside the static box `{}`", b.name)));
+            }
+        }
+        Ok(())
     }
 }
 

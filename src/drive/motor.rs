@@ -50,6 +50,9 @@ pub struct MotorState {
     pub speed_error_integral_rad: f64,
     /// Rotor angle (for the ripple), rad, wrapped to [0, 2π).
     pub angle_rad: f64,
+    /// Whether the ESC held its current command at its limit in a sub-step of the last step
+    /// (the speed loop asked for more current than the ESC gives).
+    pub current_limited: bool,
 }
 
 /// A motor with its ESC: parameters and state.
@@ -170,6 +173,7 @@ impl Motor {
         plan.kp = kp;
         plan.ki = kp * self.esc.speed_bandwidth_rad_s / 10.0;
         plan.limit_a = self.esc.current_limit_a;
+        self.state.current_limited = false;
         plan.k_j = p.k_tau_nm_a * inv_j;
         plan.cq_j = self.c_q * inv_j;
         plan.d_j = p.viscous_nm_s_rad * inv_j;
@@ -195,6 +199,8 @@ impl Motor {
         // Anti-windup: integrate only while the command is not saturated.
         if command == unclamped {
             s.speed_error_integral_rad += err * c.h_s;
+        } else {
+            s.current_limited = true;
         }
         s.current_a += (command - s.current_a) * c.alpha;
         let accel = c.k_j * s.current_a - c.cq_j * w * w.abs() - c.d_j * w - c.tc_j * w.signum();
@@ -267,5 +273,17 @@ mod tests {
         let mut m = motor();
         m.step(800.0, 1e-3);
         assert!(m.state.current_a <= 60.0 + 1e-9);
+        assert!(
+            m.state.current_limited,
+            "the step to 800 rad/s is at the limit"
+        );
+    }
+
+    #[test]
+    fn a_motor_at_its_steady_speed_is_not_current_limited() {
+        let mut m = motor();
+        m.set_steady(300.0);
+        m.step(300.0, 1e-3);
+        assert!(!m.state.current_limited);
     }
 }

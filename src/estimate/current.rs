@@ -10,7 +10,7 @@
 //! references through a first-order model of the ESC's speed loop (its nominal bandwidth) — is
 //! compared with it:
 //! `r = I/I∞`. Eq. (14), `r = 1/(1 + Ca·e^(−Cb·h/R))`, inverted — in the corrected form of
-//! reference.md, not the printed eq. (15) — gives `h = −(R/Cb)·ln((1/r − 1)/Ca)`.
+//! the guide's Reference, not the printed eq. (15) — gives `h = −(R/Cb)·ln((1/r − 1)/Ca)`.
 //! Domain guard: `r ≥ 1` (at or above I∞: out of ground effect) or a non-finite or non-positive
 //! current saturates the height at the ceiling and flags it; `r ≤ 1/(1 + Ca)` (below the model's
 //! floor) clamps the height at 0 and flags it. Never NaN.

@@ -84,8 +84,8 @@ pub fn coupling_curve(
         ));
     }
     let dir = world.base_dir();
-    let tx = Coil::load(&dir.join(&t.file))?;
-    let rx = Coil::load(&dir.join(&receiver.file))?;
+    let tx = Coil::load(&crate::util::path::relative_to(dir, &t.file))?;
+    let rx = Coil::load(&crate::util::path::relative_to(dir, &receiver.file))?;
     let charger = spec.inverter.map(|_| receiver.charger.unwrap_or_default());
     let drive = match (spec.inverter, charger) {
         (Some(inverter), Some(charger)) => CurveDrive::Regulated {

@@ -9,7 +9,7 @@
 use super::csv::CsvWriter;
 use super::metrics::bench::BenchAccumulator;
 use super::metrics::multirotor::{LapConfig, MultirotorAccumulator};
-use super::metrics::{FleetTotals, VehicleMetrics, WorldMetrics};
+use super::metrics::{FleetTotals, PadPosition, VehicleMetrics, WorldMetrics};
 use crate::config::world::World;
 use crate::error::{Error, Result};
 pub use crate::io::observer::Observer;
@@ -344,6 +344,17 @@ fn run_built(
         .collect();
     let mut metrics = world_metrics(sim, &vehicles, error.as_ref(), wall, sim.steps() - first);
     metrics.build_time_s = build_time_s;
+    metrics.world = world.path.display().to_string();
+    metrics.pads = world
+        .spec
+        .coil
+        .iter()
+        .flat_map(|c| &c.transmitter)
+        .map(|t| PadPosition {
+            name: t.name.clone(),
+            center_m: t.center_m,
+        })
+        .collect();
     if let Some(dir) = &opts.out_dir {
         metrics.write(&dir.join("metrics.json"))?;
         for ((name, m), v) in vehicles.iter().zip(sim.vehicles()) {
@@ -390,6 +401,8 @@ fn world_metrics(
         fleet.vehicles_finite += usize::from(!m.nonfinite_seen());
     }
     WorldMetrics {
+        world: String::new(),
+        pads: Vec::new(),
         completed: error.is_none(),
         error: error.map(|e| e.to_string()),
         steps: sim.steps(),

@@ -3,7 +3,7 @@
 //!
 //! Eq. (20): a pack discharged at constant power `P` (W) delivers capacity `C` (Ah) after
 //! `t = δ·P^ε·C^β` hours. Written for the state `u = C^β` this is `du/dt = 1/(δ·P^ε)` (per
-//! hour), which is regular at `C = 0` (the form `dC/dt = C^(1−β)/(β·δ·P^ε)` of reference.md is
+//! hour), which is regular at `C = 0` (the form `dC/dt = C^(1−β)/(β·δ·P^ε)` of the guide's Reference is
 //! the same law but stalls at `C = 0`) and reproduces eq. (20) exactly at constant power.
 //! Coefficients come from eqs. (21)–(25) for Li-Po packs of `N_s` cells at temperature `τ`,
 //! unless given.
@@ -159,7 +159,7 @@ mod tests {
 
     #[test]
     fn coefficients_at_22c_for_6s_match_reference() {
-        // reference.md: δ = 24.88, ε = −1.0114, β = 0.9675 (the paper prints δ = 25.07).
+        // Re-derived (the guide's Reference): δ = 24.88, ε = −1.0114, β = 0.9675 (the paper prints δ = 25.07).
         let l = DischargeLaw::lipo(6, 22.0);
         assert!((l.delta - 24.88).abs() < 0.005, "{}", l.delta);
         assert!((l.epsilon + 1.0114).abs() < 0.00005, "{}", l.epsilon);

@@ -4,5 +4,6 @@
 
 pub(crate) mod check;
 pub(crate) mod hash;
+pub(crate) mod path;
 pub(crate) mod rng;
 pub(crate) mod toml;

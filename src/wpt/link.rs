@@ -454,7 +454,7 @@ impl Pads {
         let mut coils: HashMap<PathBuf, Arc<Coil>> = HashMap::new();
         let mut pads = Vec::with_capacity(spec.transmitter.len());
         for t in &spec.transmitter {
-            let path = world_dir.join(&t.file);
+            let path = crate::util::path::relative_to(world_dir, &t.file);
             let coil = match coils.get(&path) {
                 Some(c) => c.clone(),
                 None => {

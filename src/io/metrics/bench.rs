@@ -1,6 +1,7 @@
 //! The bench's metrics: altitude and pitch tracking and the estimator's errors over the steady
 //! windows, the mean rotor currents per window, the link.
 
+use super::saturation::{Cause, SaturationMetrics, SaturationStats};
 use super::stats::{ErrStats, LinkMetrics, LinkStats, inside, link_summary};
 use crate::sim::BenchSample;
 use serde::Serialize;
@@ -42,6 +43,9 @@ pub struct BenchMetrics {
     /// The link, with a receiver.
     #[serde(flatten, skip_serializing_if = "Option::is_none")]
     pub link: Option<LinkMetrics>,
+    /// Time on a joint stop or at an ESC's current limit.
+    #[serde(flatten)]
+    pub saturation: SaturationMetrics,
     /// `rotor{i}_current_mean_a`: the mean true current in each steady window, A.
     #[serde(flatten)]
     pub rotor_current_means: BTreeMap<String, Vec<Option<f64>>>,
@@ -60,6 +64,7 @@ pub(crate) struct BenchAccumulator {
     est_pitch: ErrStats,
     est_saturated: u64,
     link: LinkStats,
+    saturation: SaturationStats,
     last_t: f64,
 }
 
@@ -77,6 +82,7 @@ impl BenchAccumulator {
             est_pitch: ErrStats::default(),
             est_saturated: 0,
             link: LinkStats::default(),
+            saturation: SaturationStats::default(),
             last_t: f64::NAN,
         }
     }
@@ -97,6 +103,18 @@ impl BenchAccumulator {
         if let Some(l) = &s.link {
             self.link.add_energy(l, dt, steady);
         }
+        self.saturation.add(
+            s.t_s,
+            dt,
+            steady,
+            [
+                (
+                    Cause::EscCurrent,
+                    s.rotors.iter().any(|r| r.current_limited),
+                ),
+                (Cause::JointStop, s.truth.on_joint_stop),
+            ],
+        );
         for (k, w) in self.windows.iter().enumerate() {
             if s.t_s >= w[0] && s.t_s <= w[1] {
                 for (i, r) in s.rotors.iter().enumerate() {
@@ -151,6 +169,7 @@ impl BenchAccumulator {
             est_saturated_fraction: (self.est.n() > 0)
                 .then(|| self.est_saturated as f64 / self.est.n() as f64),
             link: self.link.metrics(),
+            saturation: self.saturation.finish(),
             rotor_current_means: per_rotor,
         }
     }
@@ -159,9 +178,7 @@ impl BenchAccumulator {
 impl BenchMetrics {
     /// The summary lines printed after a run.
     pub fn summary(&self) -> String {
-        let f = |v: Option<f64>, scale: f64, unit: &str| {
-            v.map_or("—".to_string(), |x| format!("{:.3} {unit}", x * scale))
-        };
+        let f = super::stats::shown;
         let mut s = String::new();
         s.push_str(&format!(
             "  z final          {:>14}\n",
@@ -207,6 +224,11 @@ impl BenchMetrics {
                 .collect();
             s.push_str(&format!("  {k:<24} [{}] A\n", vals.join(", ")));
         }
+        s.push_str(&super::stats::empty_windows_note(
+            &self.steady_windows_s,
+            self.steady_samples,
+        ));
+        s.push_str(&self.saturation.summary());
         s
     }
 }

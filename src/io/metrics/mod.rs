@@ -4,8 +4,10 @@
 pub mod bench;
 pub mod headline;
 pub mod multirotor;
+mod saturation;
 mod stats;
 
+pub use saturation::SaturationMetrics;
 pub use stats::LinkMetrics;
 
 use crate::error::{Error, Result};
@@ -53,6 +55,14 @@ impl VehicleMetrics {
         match self {
             VehicleMetrics::Bench(b) => b.link.map(|l| l.energy_input_total_j),
             VehicleMetrics::Multirotor(m) => m.link.map(|l| l.energy_input_total_j),
+        }
+    }
+
+    /// The time it spent saturated, per cause.
+    pub fn saturation(&self) -> &SaturationMetrics {
+        match self {
+            VehicleMetrics::Bench(b) => &b.saturation,
+            VehicleMetrics::Multirotor(m) => &m.saturation,
         }
     }
 
@@ -110,9 +120,22 @@ pub struct FleetTotals {
     pub vehicles_finite: usize,
 }
 
+/// A transmitter pad of the world, for the figures.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct PadPosition {
+    /// Its name.
+    pub name: String,
+    /// Centre of its coil's mid-plane in the world, m.
+    pub center_m: [f64; 3],
+}
+
 /// The world's `metrics.json`.
 #[derive(Debug, Clone, Serialize)]
 pub struct WorldMetrics {
+    /// The world file run (as given; a world built in code names its folder).
+    pub world: String,
+    /// The world's transmitter pads.
+    pub pads: Vec<PadPosition>,
     /// Whether the run reached its duration.
     pub completed: bool,
     /// What stopped it early.

@@ -4,6 +4,7 @@
 //! lap of its trajectory the energy, the gap over the pads and the endurance extrapolated from
 //! the last lap.
 
+use super::saturation::{Cause, SaturationMetrics, SaturationStats};
 use super::stats::{ErrStats, LinkMetrics, LinkStats, inside, link_summary};
 use crate::sim::MultirotorSample;
 use serde::Serialize;
@@ -19,6 +20,8 @@ pub struct MultirotorMetrics {
     pub z_track_rmse_m: Option<f64>,
     /// Samples scored for tracking.
     pub steady_samples: u64,
+    /// The windows (empty: the whole run is steady).
+    pub steady_windows_s: Vec<[f64; 2]>,
     /// Samples with every rotor in ground effect and the estimator on.
     pub ge_samples: u64,
     /// Mean of the current-based height minus the true plane height in ground effect, m.
@@ -70,6 +73,9 @@ pub struct MultirotorMetrics {
     /// How the vehicle fared after each injected fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<crate::sim::vehicle::faults::FaultReport>,
+    /// Time at an ESC's current limit.
+    #[serde(flatten)]
+    pub saturation: SaturationMetrics,
 }
 
 /// The navigation filter's errors.
@@ -214,6 +220,7 @@ pub(crate) struct MultirotorAccumulator {
     nonfinite: bool,
     last_t: f64,
     ekf: Option<Box<EkfAcc>>,
+    saturation: SaturationStats,
 }
 
 impl MultirotorAccumulator {
@@ -242,6 +249,7 @@ impl MultirotorAccumulator {
             nonfinite: false,
             last_t: f64::NAN,
             ekf: None,
+            saturation: SaturationStats::default(),
         }
     }
 
@@ -270,6 +278,13 @@ impl MultirotorAccumulator {
         if let Some(l) = &s.link {
             self.link.add_energy(l, dt, steady);
         }
+        let limited = s.rotors.iter().any(|r| r.current_limited);
+        self.saturation.add(
+            s.t_s,
+            dt,
+            steady,
+            [(Cause::EscCurrent, limited), (Cause::JointStop, false)],
+        );
         let err: f64 = (0..3)
             .map(|i| (s.truth.position_m[i] - s.reference.position_m[i]).powi(2))
             .sum::<f64>()
@@ -443,6 +458,7 @@ impl MultirotorAccumulator {
             position_track_max_m: self.pos.max_abs(),
             z_track_rmse_m: self.z.rms(),
             steady_samples: self.pos.n(),
+            steady_windows_s: self.windows.clone(),
             ge_samples: self.est_z.n(),
             z_est_mean_err_m: self.est_z.mean(),
             z_est_rmsd_m: self.est_z.rms(),
@@ -472,6 +488,7 @@ impl MultirotorAccumulator {
                 })
             }),
             faults: Vec::new(),
+            saturation: self.saturation.finish(),
         }
     }
 }
@@ -498,9 +515,7 @@ impl MultirotorMetrics {
 
     /// The summary lines printed after a run.
     pub fn summary(&self) -> String {
-        let f = |v: Option<f64>, scale: f64, unit: &str| {
-            v.map_or("—".to_string(), |x| format!("{:.3} {unit}", x * scale))
-        };
+        let f = super::stats::shown;
         let mut s = String::new();
         s.push_str(&format!(
             "  position RMSE    {:>14}   (max {})\n",
@@ -528,7 +543,7 @@ impl MultirotorMetrics {
             s.push_str(&link_summary(l));
         }
         if let Some(soc) = self.soc_final {
-            s.push_str(&format!("  soc final        {:>14.4}\n", soc));
+            s.push_str(&format!("  soc final        {:>12.2} %\n", soc * 1e2));
         }
         if self.endurance_with_charging_min.is_some()
             || self.endurance_without_charging_min.is_some()
@@ -539,6 +554,11 @@ impl MultirotorMetrics {
                 f(self.endurance_without_charging_min, 1.0, "min")
             ));
         }
+        s.push_str(&super::stats::empty_windows_note(
+            &self.steady_windows_s,
+            self.steady_samples,
+        ));
+        s.push_str(&self.saturation.summary());
         s
     }
 }

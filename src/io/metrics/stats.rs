@@ -3,6 +3,32 @@
 
 use serde::Serialize;
 
+/// A summary figure: `v × scale` with three decimals in `unit` (a figure under 0.001 in
+/// scientific notation, so a small error is not printed as a zero), "—" when there is none.
+pub(crate) fn shown(v: Option<f64>, scale: f64, unit: &str) -> String {
+    v.map_or("—".to_string(), |x| {
+        let y = x * scale;
+        if y != 0.0 && y.abs() < 5e-4 {
+            format!("{y:.1e} {unit}")
+        } else {
+            format!("{y:.3} {unit}")
+        }
+    })
+}
+
+/// The summary's line for a run none of whose samples fell in its steady windows (`windows`
+/// non-empty): why its steady figures show "—". Empty otherwise.
+pub(crate) fn empty_windows_note(windows: &[[f64; 2]], steady_samples: u64) -> String {
+    if windows.is_empty() || steady_samples > 0 {
+        return String::new();
+    }
+    let spans: Vec<String> = windows.iter().map(|[a, b]| format!("{a}–{b} s")).collect();
+    format!(
+        "  (—: no sample fell in the steady windows {}: the run ended before them)\n",
+        spans.join(", ")
+    )
+}
+
 /// Signed-error statistics: mean, max |e|, RMS.
 #[derive(Debug, Clone, Copy, Default)]
 pub(crate) struct ErrStats {

@@ -1,6 +1,8 @@
 //! Parameter sweeps: numbered cases of dotted-path overrides of a world ([`plan`]), run in
-//! parallel on rayon, one row of `sweep.csv` per run (its overrides and every scalar metric);
-//! a run that fails is a row with its error, never a lost sweep ([`table`]).
+//! parallel on rayon, one row of `sweep.csv` per run (its overrides and every scalar metric).
+//! Every case's world is built before the first run: a case that cannot be (a bad key, a value
+//! its world refuses) fails the sweep before any work; a run that fails once started (a pack
+//! that gives out, a diverging state) is a row with its error, never a lost sweep ([`table`]).
 //!
 //! **At scale.** A sweep can be split into shards ([`Shard`]: `--shard I/N`, or the shard a
 //! Slurm array job or a Kubernetes Indexed Job assigns) that run as separate processes on
@@ -138,12 +140,17 @@ pub struct SweepOutcome {
 pub fn run_sweep(world: &Path, cases: &[Case], opts: &SweepOptions) -> Result<SweepOutcome> {
     // Validate the base world once, so a typo in the file is one error, not N rows.
     World::load(world)?;
-    let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let manifest = Manifest::new(world, cases, opts.shard);
     let mine: Vec<usize> = (0..cases.len())
         .filter(|r| opts.shard.is_none_or(|s| s.contains(*r)))
         .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.jobs)
+        .build()
+        .map_err(|e| Error::invalid(world, "jobs", e.to_string()))?;
+    pool.install(|| resolve_all(world, cases, &mine))?;
+    let dir = &opts.out_dir;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let manifest = Manifest::new(world, cases, opts.shard);
     let kept = if opts.resume {
         resumable_rows(dir, &manifest, cases)?
     } else {
@@ -153,10 +160,6 @@ pub fn run_sweep(world: &Path, cases: &[Case], opts: &SweepOptions) -> Result<Sw
     let done: std::collections::BTreeSet<usize> = kept.iter().map(|k| k.run).collect();
     let todo: Vec<usize> = mine.iter().copied().filter(|r| !done.contains(r)).collect();
     let resumed = kept.len();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(opts.jobs)
-        .build()
-        .map_err(|e| Error::invalid(world, "jobs", e.to_string()))?;
     let bar = Progress::new(
         opts.progress,
         todo.len() as u64,
@@ -202,6 +205,39 @@ pub fn run_sweep(world: &Path, cases: &[Case], opts: &SweepOptions) -> Result<Sw
         resumed,
         stopped,
         rows,
+    })
+}
+
+/// Builds the world of every case in `todo` (in parallel) before any runs, so that a bad key
+/// or a value its world refuses fails the sweep at once, listing the first few cases.
+fn resolve_all(world: &Path, cases: &[Case], todo: &[usize]) -> Result<()> {
+    const LISTED: usize = 5;
+    let failures: Vec<(usize, String)> = todo
+        .par_iter()
+        .filter_map(|&r| {
+            World::load_with_overrides(world, &cases[r])
+                .err()
+                .map(|e| (r, e.to_string()))
+        })
+        .collect();
+    if failures.is_empty() {
+        return Ok(());
+    }
+    let mut listing: Vec<String> = failures
+        .iter()
+        .take(LISTED)
+        .map(|(r, e)| {
+            let set: Vec<String> = cases[*r].iter().map(|(k, v)| format!("{k}={v}")).collect();
+            format!("  run {r} [{}]: {e}", set.join(" "))
+        })
+        .collect();
+    if failures.len() > LISTED {
+        listing.push(format!("  … and {} more", failures.len() - LISTED));
+    }
+    Err(Error::SweepCases {
+        failed: failures.len(),
+        total: todo.len(),
+        listing: listing.join("\n"),
     })
 }
 

@@ -52,6 +52,34 @@ pub struct Truth {
     pub pitch_rad: f64,
     /// Pitch rate, rad/s.
     pub pitch_rate_rad_s: f64,
+    /// Whether the lift or the pitch joint is at one of its URDF limits (within 1 mm or
+    /// 1 mrad): the bench is held by a stop, not by its rotors.
+    pub on_joint_stop: bool,
+}
+
+/// The lift and pitch joints' limits, to tell when the bench sits on a stop.
+#[derive(Debug, Clone, Copy)]
+struct JointStops {
+    /// The beam body's world z at lift coordinate 0, m.
+    lift_origin_z_m: f64,
+    /// The lift joint's limits, m (`None`: unlimited).
+    lift_m: Option<(f64, f64)>,
+    /// The pitch joint's limits, rad.
+    pitch_rad: Option<(f64, f64)>,
+}
+
+impl JointStops {
+    /// How close to a limit counts as on it (m or rad): rapier's limits let a joint press
+    /// slightly past them, and no flight reference comes this close.
+    const MARGIN: f64 = 1e-3;
+
+    /// Whether lift coordinate `beam_z_m − origin` or pitch `pitch_rad` is at a limit.
+    fn hit(&self, beam_z_m: f64, pitch_rad: f64) -> bool {
+        let near = |x: f64, l: Option<(f64, f64)>| {
+            l.is_some_and(|(lo, hi)| x <= lo + Self::MARGIN || x >= hi - Self::MARGIN)
+        };
+        near(beam_z_m - self.lift_origin_z_m, self.lift_m) || near(pitch_rad, self.pitch_rad)
+    }
 }
 
 /// What the bench is told to fly.
@@ -185,6 +213,7 @@ pub struct Bench {
     name: String,
     pub(crate) bodies: Vec<BodyInfo>,
     beam: RigidBodyHandle,
+    stops: JointStops,
     pub(crate) rotors: Rotors,
     controller: BenchController,
     arm_m: f64,
@@ -225,6 +254,11 @@ impl Bench {
             &[(lift_joint.as_str(), z0), (pitch_joint.as_str(), pitch0)],
         );
         let beam = inserted.body_of(model, beam_link)?;
+        let stops = JointStops {
+            lift_origin_z_m: physics.bodies[beam].translation().z as f64 - z0,
+            lift_m: model.joint_limits(lift_joint),
+            pitch_rad: model.joint_limits(pitch_joint),
+        };
         let (stream_seed, stream_owner) = entry.stream_key(env.seed);
         let rotors = Rotors::build(model, spec, stream_owner, stream_seed, &|l| {
             inserted.body_of(model, l)
@@ -256,6 +290,7 @@ impl Bench {
             name: entry.name.clone(),
             bodies: inserted.bodies,
             beam,
+            stops,
             rotors,
             controller,
             arm_m,
@@ -340,11 +375,13 @@ impl Bench {
             .unwrap_or(mid.z as f64);
         let (z_ref, _, pitch_ref, _) = self.schedule.at(ctx.t_s);
         s.t_s = ctx.t_s;
+        let pitch_rad = pitch_of(beam.rotation());
         s.truth = Truth {
             z_m: z,
             vz_m_s: beam.linvel().z as f64,
-            pitch_rad: pitch_of(beam.rotation()),
+            pitch_rad,
             pitch_rate_rad_s: beam.angvel().y as f64,
+            on_joint_stop: self.stops.hit(beam.translation().z as f64, pitch_rad),
         };
         s.reference = Reference {
             z_m: z_ref,

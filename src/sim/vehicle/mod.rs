@@ -80,7 +80,7 @@ impl Vehicle {
                     ),
                 );
                 let receiver = pads.receiver(
-                    &env.base_dir.join(&r.file),
+                    &crate::util::path::relative_to(env.base_dir, &r.file),
                     link_in_body * mount_pose,
                     r.load_ohm.unwrap_or(f64::INFINITY),
                     r.charger.unwrap_or_default(),

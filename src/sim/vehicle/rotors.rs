@@ -44,6 +44,9 @@ pub struct RotorSample {
     pub ge_factor: f64,
     /// True motor current, A.
     pub current_a: f64,
+    /// Whether the ESC held this motor's current at its limit during the step (the speed
+    /// loop asked for more than the ESC gives: the rotor is saturated).
+    pub current_limited: bool,
     /// Measured motor current, A.
     pub current_meas_a: f64,
     /// Estimated height (NaN-free; the ceiling when saturated), m.
@@ -364,6 +367,7 @@ impl Rotors {
             s.thrust_n = r.effectiveness * s.ge_factor * r.propeller.c_f * w * w.abs();
             s.omega_rad_s = w;
             s.current_a = r.motor.state.current_a;
+            s.current_limited = r.motor.state.current_limited;
         }
         self.compute_wrenches(bodies, samples, false, air);
         Ok(())

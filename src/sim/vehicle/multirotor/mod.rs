@@ -371,7 +371,50 @@ impl Multirotor {
         let s = &mut self.sample;
         self.energy
             .step(draw, s.link.as_ref(), dt_s, t_s, &self.name, &mut s.energy)
+            .map_err(|e| match e {
+                Error::Battery {
+                    t_s,
+                    vehicle,
+                    message,
+                } => Error::Battery {
+                    t_s,
+                    vehicle,
+                    message: format!("{message}; {}", state_at_stop(&self.sample)),
+                },
+                e => e,
+            })
     }
+}
+
+/// What the vehicle was doing when its pack gave out, for the battery's error: the position
+/// error, the tilt (and the tilt fed back, when it came from the currents) and the rotors at
+/// their ESC's current limit — a pack rarely fails on its own.
+fn state_at_stop(s: &MultirotorSample) -> String {
+    let (p, r) = (s.truth.position_m, s.reference.position_m);
+    let err_m = ((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2) + (p[2] - r[2]).powi(2)).sqrt();
+    let [roll, pitch, _] = s.truth.rpy_rad;
+    let mut out = format!(
+        "at the stop: position error {:.1} mm, roll {:.1} mrad, pitch {:.1} mrad",
+        err_m * 1e3,
+        roll * 1e3,
+        pitch * 1e3
+    );
+    if s.estimate.fed_back {
+        out.push_str(&format!(
+            " (the currents' estimate fed back: roll {:.1} mrad, pitch {:.1} mrad, height {:.1} mm \
+             against {:.1} mm)",
+            s.estimate.roll_rad * 1e3,
+            s.estimate.pitch_rad * 1e3,
+            s.estimate.z_m * 1e3,
+            s.truth.z_plane_m * 1e3
+        ));
+    }
+    let limited = s.rotors.iter().filter(|r| r.current_limited).count();
+    out.push_str(&format!(
+        ", {limited} of {} rotors at the ESC current limit",
+        s.rotors.len()
+    ));
+    out
 }
 
 /// What the rotors' layout gives a multirotor: its controller with the allocation, the plane
