@@ -41,10 +41,10 @@ enum Command {
         #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
         connect: Option<String>,
         /// Override the world's duration, s.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         duration: Option<f64>,
         /// Override the world's seed.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         seed: Option<u64>,
         /// Override any world key by its dotted path: `--set seed=3`,
         /// `--set vehicle.quad.control.position_pole_rad_s=3`.
@@ -138,9 +138,10 @@ enum Command {
         /// Rotor number (from 1).
         #[arg(long, default_value_t = 1)]
         rotor: usize,
-        /// Rotor radius R, m.
-        #[arg(long, default_value_t = 0.34)]
-        radius_m: f64,
+        /// Rotor radius R, m (default: the rotor's, from the model of the world the run's
+        /// metrics.json names).
+        #[arg(long)]
+        radius_m: Option<f64>,
         /// Ignore rows before this time (the take-off), s.
         #[arg(long, default_value_t = 0.0)]
         from_s: f64,
@@ -157,13 +158,18 @@ enum Command {
         #[arg(long)]
         vehicle: Option<String>,
         /// Gaps between the mid-planes, m.
-        #[arg(long, value_name = "A:B:STEP|A", default_value = "0.05:0.2:0.01")]
+        #[arg(
+            long,
+            value_name = "A:B:STEP|A",
+            default_value = "0.05:0.2:0.01",
+            allow_negative_numbers = true
+        )]
         gap: String,
         /// Lateral offset along the transmitter's x axis, m.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         offset_m: f64,
         /// Tilt of the receiver about its y axis, rad.
-        #[arg(long, default_value_t = 0.0)]
+        #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
         tilt_rad: f64,
         /// Print CSV.
         #[arg(long)]
@@ -242,6 +248,26 @@ fn coupling(
         }
     }
     Ok(())
+}
+
+/// Rotor `rotor`'s radius in the model of the world that wrote `RUN/VEHICLE/timeseries.csv`
+/// (the run's `metrics.json` names it), when it can be read from here.
+fn run_rotor_radius_m(timeseries: &Path, rotor: usize) -> Option<f64> {
+    let vehicle_dir = timeseries.parent()?;
+    let name = vehicle_dir.file_name()?.to_str()?;
+    let metrics: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(vehicle_dir.parent()?.join("metrics.json")).ok()?)
+            .ok()?;
+    let world = World::load(Path::new(metrics["world"].as_str()?)).ok()?;
+    let entry = world.vehicle(name)?;
+    Some(
+        entry
+            .model
+            .rotors
+            .get(rotor.checked_sub(1)?)?
+            .propeller
+            .radius_m,
+    )
 }
 
 /// `A:B:STEP` (A to B inclusive, A ≤ B) or a single value `A`.
@@ -414,6 +440,17 @@ fn sizing(
                 (c * 0.1, c * 4.0, c * 0.02)
             }
         };
+        let inside = |c: f64| (range.0..=range.1).contains(&c);
+        let file_ah = v.file.battery.map(|b| b.capacity_ah);
+        let best_ah = sizing::best_endurance(&v).map(|b| b.capacity_ah);
+        if let Some(c) = file_ah.filter(|c| !inside(*c) && best_ah.is_none_or(|b| !inside(b))) {
+            eprintln!(
+                "warning: --capacity-ah {}–{} Ah holds neither the file's {c} Ah battery nor the best capacity{}: a range in mAh?",
+                range.0,
+                range.1,
+                best_ah.map_or(String::new(), |b| format!(" ({b:.2} Ah)"))
+            );
+        }
         dronecoil::io::plot::sizing::endurance(&v, png, range)
             .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         if !json {
@@ -799,8 +836,10 @@ pub fn run() -> anyhow::Result<()> {
             }
             let hidden = outcome.vehicles.len().saturating_sub(shown);
             if hidden > 0 {
-                let s = if hidden == 1 { "" } else { "s" };
-                println!(" … and {hidden} more vehicle{s} (--verbose prints them)");
+                if !quiet {
+                    let s = if hidden == 1 { "" } else { "s" };
+                    println!(" … and {hidden} more vehicle{s} (--verbose prints them)");
+                }
                 // The hidden vehicles' flags, so that none is lost with its lines.
                 let unsteady: Vec<&str> = outcome
                     .vehicles
@@ -810,9 +849,9 @@ pub fn run() -> anyhow::Result<()> {
                     .map(|(n, _)| n.as_str())
                     .collect();
                 if !unsteady.is_empty() {
+                    let (n, s) = (unsteady.len(), if unsteady.len() == 1 { "" } else { "s" });
                     println!(
-                        "  NOT STEADY: {} of them saturated inside the steady windows: {}",
-                        unsteady.len(),
+                        "  NOT STEADY: {n} vehicle{s} not shown saturated inside the steady windows: {}",
                         unsteady.join(", ")
                     );
                 }
@@ -872,6 +911,11 @@ pub fn run() -> anyhow::Result<()> {
             plot: plot.as_deref().map(|p| (p, plot_metric.as_deref())),
         })?,
         Command::Plot { run_dir, out } => {
+            anyhow::ensure!(
+                run_dir.is_dir(),
+                "{}: not a folder; `plot` takes the folder a run or a sweep wrote (its `--out`)",
+                run_dir.display()
+            );
             let out = out.unwrap_or_else(|| run_dir.join("figures"));
             let sweep_csv = dronecoil::io::sweep::csv_path(&run_dir);
             dronecoil::io::run::check_writable(&out)?;
@@ -899,11 +943,55 @@ pub fn run() -> anyhow::Result<()> {
             from_s,
             json,
         } => {
-            anyhow::ensure!(
-                radius_m > 0.0 && radius_m.is_finite(),
-                "--radius-m must be > 0"
-            );
+            if timeseries.is_dir() {
+                let csvs: Vec<String> = std::fs::read_dir(&timeseries)
+                    .map(|d| {
+                        d.filter_map(|e| e.ok().map(|e| e.path().join("timeseries.csv")))
+                            .filter(|p| p.is_file())
+                            .map(|p| p.display().to_string())
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                anyhow::bail!(
+                    "{}: a folder; `identify` takes a vehicle's CSV{}",
+                    timeseries.display(),
+                    if csvs.is_empty() {
+                        String::new()
+                    } else {
+                        format!(" ({})", csvs.join(", "))
+                    }
+                );
+            }
             let pts = dronecoil::io::identify::read_points(&timeseries, rotor, from_s)?;
+            let model_r = run_rotor_radius_m(&timeseries, rotor);
+            let radius_m = match (radius_m, model_r) {
+                (Some(r), _) => {
+                    anyhow::ensure!(r > 0.0 && r.is_finite(), "--radius-m must be > 0");
+                    if let Some(m) = model_r.filter(|m| (r / m - 1.0).abs() > 0.01) {
+                        eprintln!(
+                            "warning: --radius-m {r} m is not the rotor's {m} m in the run's model"
+                        );
+                    }
+                    r
+                }
+                (None, Some(m)) => m,
+                (None, None) => anyhow::bail!(
+                    "{}: give --radius-m (the run's metrics.json names no world whose model gives rotor {rotor}'s radius from here)",
+                    timeseries.display()
+                ),
+            };
+            // Eq. (14) separates Ca from Cb only over heights that span the ground effect.
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                    (a.min(p.0), b.max(p.0))
+                });
+            if hi - lo < radius_m {
+                eprintln!(
+                    "warning: the heights span {:.3} m, under the rotor's radius {radius_m} m: Ca and Cb are barely separable there (a climb through ground effect, as worlds/bench_identify.toml flies, spans it)",
+                    (hi - lo).max(0.0)
+                );
+            }
             let fit = dronecoil::estimate::identify::fit(&pts, radius_m).with_context(|| {
                 format!(
                     "{}: too few usable points ({}) to fit",

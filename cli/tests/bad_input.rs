@@ -344,6 +344,33 @@ fn nonsense_that_runs_is_warned_with_field_value_and_limit() {
             .all(|w| w.field == "dt_s" && (w.limit - 64e-5).abs() < 1e-12)
     );
 
+    // A value from an override: the warning names it, not the file's line, and the limit has
+    // its unit.
+    let w = common::load(
+        "bench_hover_pitch.toml",
+        &[("vehicle.bench.control.pitch_pole_rad_s", "4000")],
+    );
+    let msg = w.warnings()[0].to_string();
+    assert!(
+        msg.contains("override `vehicle.bench.control.pitch_pole_rad_s=4000`: warning:")
+            && msg.contains("(limit 3141.5927 rad/s)")
+            && !msg.contains(".toml:3"),
+        "{msg}"
+    );
+
+    // A multirotor flying beyond the ground's 3 m half-extent: no surface under it.
+    let w = common::load(
+        "quad_hover_pad.toml",
+        &[("vehicle.quad.start.position_m", "[10.0, 0.0, 0.5]")],
+    );
+    let warnings = w.warnings();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.field == "vehicle[0].start.position_m" && w.value == 10.0 && w.limit == 3.0),
+        "{warnings:?}"
+    );
+
     // A pad inside the ground.
     let mut spec = common::load("bench_ipt.toml", &[]).spec;
     spec.coil.as_mut().unwrap().transmitter[0].center_m[2] = -0.05;
@@ -493,5 +520,94 @@ fn a_steady_window_past_the_runs_end_is_warned() {
         stdout.contains("z track RMSE                  —")
             && stdout.contains("no sample fell in the steady windows 10–20 s"),
         "{stdout}"
+    );
+}
+
+#[test]
+fn a_mistaken_argument_is_named_for_what_it_is() {
+    let root = common::root();
+    let at = |rel: &str| root.join(rel).to_string_lossy().to_string();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_string_lossy().to_string();
+    // A negative duration reaches the world's check (not clap's "unexpected argument").
+    let (ok, e) = dronecoil(&[
+        "run",
+        &at("worlds/bench_hover_pitch.toml"),
+        "--duration",
+        "-5",
+        "--out",
+        &out,
+    ]);
+    assert!(
+        !ok && e.contains("override `duration_s=-5`: must be finite and > 0"),
+        "{e}"
+    );
+    // Shorter than one step: no step would be taken.
+    let (ok, e) = dronecoil(&[
+        "check",
+        &at("worlds/bench_hover_pitch.toml"),
+        "--set",
+        "duration_s=0.0001",
+    ]);
+    assert!(!ok && e.contains("shorter than one step"), "{e}");
+    // `plot` on a recording, `identify` on a run's folder.
+    let rrd = tmp.path().join("x.rrd");
+    std::fs::write(&rrd, b"").unwrap();
+    let (ok, e) = dronecoil(&["plot", rrd.to_str().unwrap()]);
+    assert!(
+        !ok && e.contains("not a folder; `plot` takes the folder a run"),
+        "{e}"
+    );
+    let (ok, e) = dronecoil(&["identify", &out]);
+    assert!(
+        !ok && e.contains("a folder; `identify` takes a vehicle's CSV"),
+        "{e}"
+    );
+    // `coupling`: a misspelt vehicle, a tilt past edge-on.
+    let ipt = at("worlds/bench_ipt.toml");
+    let (ok, e) = dronecoil(&["coupling", &ipt, "--vehicle", "bnech"]);
+    assert!(!ok && e.contains("did you mean `bench`?"), "{e}");
+    let (ok, e) = dronecoil(&["coupling", &ipt, "--tilt-rad", "30"]);
+    assert!(!ok && e.contains("past edge-on"), "{e}");
+    let (ok, _) = dronecoil(&["coupling", &ipt, "--gap", "0.1", "--offset-m", "-0.1"]);
+    assert!(ok, "a negative offset is a number");
+}
+
+#[test]
+fn identify_takes_the_rotor_radius_from_the_runs_model_and_warns_of_a_narrow_span() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("fig7");
+    let world = common::root().join("worlds/bench_hover_pitch.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_dronecoil"))
+        .args(["run", world.to_str().unwrap(), "--duration", "5", "--out"])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let csv = run.join("bench/timeseries.csv");
+    let identify = |extra: &[&str]| {
+        let o = Command::new(env!("CARGO_BIN_EXE_dronecoil"))
+            .arg("identify")
+            .arg(&csv)
+            .args(extra)
+            .output()
+            .unwrap();
+        (
+            o.status.success(),
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    // models/bench_2dof.toml: R = 0.34 m. The take-off climbs 0.1 → 0.3 m, less than R.
+    let (ok, out, err) = identify(&[]);
+    assert!(ok && out.contains("(R = 0.34 m"), "{out}{err}");
+    assert!(
+        err.contains("the heights span") && err.contains("barely separable"),
+        "{err}"
+    );
+    let (ok, _, err) = identify(&["--radius-m", "0.5"]);
+    assert!(
+        ok && err.contains("--radius-m 0.5 m is not the rotor's 0.34 m"),
+        "{err}"
     );
 }

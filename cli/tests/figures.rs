@@ -332,3 +332,54 @@ fn a_sweep_draws_its_metric_per_run_as_bars() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no.such_metric"));
 }
+
+/// The bench starts at 0.1 m with its rotors at the free-air hover speed, twice the thrust asked
+/// in ground effect there: its ESCs brake at their current limit for the first few tens of
+/// milliseconds (the CSV's flags say when). The currents' panel shades that span, and the
+/// estimates are not drawn in it (a rotor at its ESC's limit is not at the steady speed the
+/// estimate assumes).
+#[test]
+fn an_esc_at_its_limit_is_shaded_and_hides_the_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("bench");
+    let o = bin()
+        .args([
+            "run",
+            "worlds/bench_hover_pitch.toml",
+            "--duration",
+            "1",
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let table = std::fs::read_to_string(run.join("bench/timeseries.csv")).unwrap();
+    let mut rows = table.lines();
+    let header: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let k = header
+        .iter()
+        .position(|h| *h == "rotor1_current_limited")
+        .expect("the ESC flag column");
+    let limited = rows.filter(|r| r.split(',').nth(k) == Some("1")).count();
+    assert!(limited > 0, "the spin-up holds the ESC at its limit");
+    let o = bin().arg("plot").arg(&run).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let figs = run.join("figures/bench");
+    let currents = png_text(&figs.join("currents.png"))["Description"].clone();
+    let current_panel = currents
+        .lines()
+        .find(|l| l.starts_with("panel: rotor current [A]"))
+        .unwrap_or_else(|| panic!("{currents}"));
+    assert!(
+        current_panel.contains("shaded: an ESC at its current limit"),
+        "{current_panel}"
+    );
+    let states = png_text(&figs.join("states.png"))["Description"].clone();
+    assert!(
+        states
+            .lines()
+            .all(|l| l.contains("shaded: an estimate saturated or an ESC at its limit")),
+        "{states}"
+    );
+}

@@ -166,10 +166,11 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             assert!(names.contains(*w), "no view named {w:?} in {names:?}");
         }
     };
-    // A bench: the 3D view and its legend, height and pitch, seven rotor plots (current,
-    // thrust, ground-effect factor, height, speed, current ratio, estimate saturated).
+    // A bench: the 3D view and its legend, height and pitch, eight rotor plots (current,
+    // thrust, ground-effect factor, height, speed, current ratio, estimate saturated, ESC at
+    // its current limit).
     let (n, names) = views("bench_pad_offset.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 2 + 7);
+    assert_eq!(n, 2 + 2 + 8);
     has(
         &names,
         &[
@@ -182,14 +183,15 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             "ground-effect factor",
             "rotor height [m]",
             "rotor speed [rad/s]",
+            "ESC at its current limit",
         ],
     );
     // A quadrotor with battery and a regulated link: position, surface height, attitude,
-    // current-based tilt, velocity, rates, modes (7); the seven rotor plots; power, state of
+    // current-based tilt, velocity, rates, modes (7); the eight rotor plots; power, state of
     // charge, battery current and voltage, discharged (5); coupling, mutual inductance, gap,
     // link power, link state (5); the charger's currents, voltages, powers, states (4); the air.
     let (n, names) = views("quad_hover_pad.toml", &[("duration_s", "0.05")]);
-    assert_eq!(n, 2 + 7 + 7 + 5 + 5 + 4 + 1);
+    assert_eq!(n, 2 + 7 + 8 + 5 + 5 + 4 + 1);
     has(
         &names,
         &[
@@ -222,7 +224,7 @@ fn the_recording_carries_a_blueprint_with_a_3d_view_and_grouped_series_per_vehic
             ("coil.table.enabled", "false"),
         ],
     );
-    assert_eq!(n, 2 + 3 + 3 * (7 + 7 + 5 + 5 + 4 + 1));
+    assert_eq!(n, 2 + 3 + 3 * (7 + 8 + 5 + 5 + 4 + 1));
     has(
         &names,
         &[

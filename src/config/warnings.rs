@@ -1,8 +1,9 @@
 //! Warnings for a world that runs but asks for something its numbers cannot give: a control
 //! pole at or above the Nyquist frequency of its control rate, a physics step too coarse for a
-//! motor's current time constant, a pad whose windings lie inside the ground, a steady-state
-//! window that starts or ends past the run's end. Each names the
-//! field (with its line when the world has one), its value and the limit.
+//! motor's current time constant, a pad whose windings lie inside the ground, a multirotor
+//! beyond the ground's half-extent, a steady-state window that starts or ends past the run's
+//! end. Each names the field (with its line when the world has one, or the override that gave
+//! the value), its value and the limit with its unit.
 
 use super::vehicle::VehicleConfig;
 use super::world::World;
@@ -25,21 +26,33 @@ pub struct Warning {
     pub value: f64,
     /// The limit it passes.
     pub limit: f64,
+    /// The limit's unit.
+    pub unit: &'static str,
     /// What goes wrong beyond the limit.
     pub message: String,
+    /// The override (`--set KEY=VALUE`, or Python's `overrides`) that gave the value, when one
+    /// did: the warning names it instead of the file's line.
+    pub from_override: Option<(String, String)>,
 }
 
 impl std::fmt::Display for Warning {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let line = self.line.map(|l| format!(":{l}")).unwrap_or_default();
+        let at = match &self.from_override {
+            Some((k, v)) => format!(": override `{k}={v}`"),
+            None => self.line.map(|l| format!(":{l}")).unwrap_or_default(),
+        };
         write!(
             f,
-            "{}{line}: warning: `{}` = {} {} (limit {:.4})",
+            "{}{at}: warning: `{}` = {} {} (limit {} {})",
             self.path.display(),
             self.field,
             self.value,
             self.message,
-            self.limit
+            // Four significant decimals at most, without trailing zeros.
+            format!("{:.4}", self.limit)
+                .trim_end_matches('0')
+                .trim_end_matches('.'),
+            self.unit
         )
     }
 }
@@ -76,6 +89,8 @@ impl World {
                         field,
                         value: *pole,
                         limit: nyquist_rad_s,
+                        unit: "rad/s",
+                        from_override: None,
                         message: format!(
                             "rad/s is at or above the Nyquist frequency π·{rate_hz} Hz of the control rate: the sampled loop cannot place it"
                         ),
@@ -91,6 +106,8 @@ impl World {
                         field: "dt_s".into(),
                         value: self.spec.dt_s,
                         limit,
+                        unit: "s",
+                        from_override: None,
                         message: format!(
                             "s is coarser than {MOTOR_MAX_SUB_STEPS} sub-steps of rotor {} `{}`'s current time constant ({} s in {}): its current loop is not resolved",
                             k + 1,
@@ -102,14 +119,51 @@ impl World {
                 }
             }
         }
+        // A multirotor over no ground: its rays find no surface, and there is nothing to land on.
+        let g = &self.spec.ground;
+        for v in &self.vehicles {
+            let VehicleConfig::Multirotor(m) = &v.config else {
+                continue;
+            };
+            let i = v.entry_index;
+            let points = std::iter::once(("start.position_m".to_string(), m.start.position_m))
+                .chain(m.trajectory.iter().flat_map(|t| {
+                    t.waypoints.iter().enumerate().map(|(k, w)| {
+                        (
+                            format!("trajectory.waypoints[{k}].position_m"),
+                            w.position_m,
+                        )
+                    })
+                }));
+            for (f, p) in points {
+                let off = p[0].abs().max(p[1].abs());
+                if g.enabled && off > g.half_extent_m {
+                    let field = format!("vehicle[{i}].{f}");
+                    out.push(Warning {
+                        path: self.path.clone(),
+                        line: at(&field).or_else(|| at(&format!("vehicle[{i}]"))),
+                        field,
+                        value: off,
+                        limit: g.half_extent_m,
+                        unit: "m",
+                        message: format!(
+                            "m (vehicle `{}` at x = {}, y = {} m) is beyond the ground's half-extent: no ground under it (`ground.half_extent_m`)",
+                            v.name, p[0], p[1]
+                        ),
+                        from_override: None,
+                    });
+                    break;
+                }
+            }
+        }
         let duration_s = self.spec.duration_s;
         for (i, w) in self.spec.metrics.steady_windows_s.iter().enumerate() {
             let field = format!("metrics.steady_windows_s[{i}]");
-            let (value, message) = if w[0] >= duration_s {
+            let (value, message) = if w[0] > duration_s {
                 (
                     w[0],
                     format!(
-                        "s (the start of [{}, {}] s) is at or after the run's end, the limit: its steady-state metrics stay empty",
+                        "s (the start of [{}, {}] s) is after the run's end at {duration_s} s: its steady-state metrics stay empty",
                         w[0], w[1]
                     ),
                 )
@@ -117,7 +171,7 @@ impl World {
                 (
                     w[1],
                     format!(
-                        "s (the end of [{}, {}] s) is after the run's end, the limit: its metrics cover [{}, {duration_s}] s only",
+                        "s (the end of [{}, {}] s) is after the run's end at {duration_s} s: its metrics cover [{}, {duration_s}] s only",
                         w[0], w[1], w[0]
                     ),
                 )
@@ -130,7 +184,9 @@ impl World {
                 field,
                 value,
                 limit: duration_s,
+                unit: "s",
                 message,
+                from_override: None,
             });
         }
         if let Some(coil) = &self.spec.coil {
@@ -144,6 +200,8 @@ impl World {
                         field,
                         value: t.center_m[2],
                         limit: ground.height_m,
+                        unit: "m",
+                        from_override: None,
                         message: format!(
                             "m (pad `{}`'s height) is inside the ground, whose top is the limit: its housing is buried and rays stop at the ground",
                             t.name
@@ -152,6 +210,33 @@ impl World {
                 }
             }
         }
+        for w in &mut out {
+            w.from_override = self.override_of(&w.field);
+        }
         out
+    }
+
+    /// The override that set `field` (`vehicle[0].control.rate_hz`, `metrics.steady_windows_s[1]`,
+    /// `dt_s`): one given as `vehicle.NAME.…` or by index, for the field or a table or array
+    /// holding it.
+    fn override_of(&self, field: &str) -> Option<(String, String)> {
+        self.overrides
+            .iter()
+            .rev()
+            .find(|(key, _)| {
+                let indexed = key
+                    .strip_prefix("vehicle.")
+                    .and_then(|rest| rest.split_once('.'))
+                    .and_then(|(name, rest)| {
+                        let i = self.spec.vehicles.iter().position(|v| v.name == name)?;
+                        Some(format!("vehicle[{i}].{rest}"))
+                    })
+                    .unwrap_or_else(|| key.clone());
+                field == indexed
+                    || field
+                        .strip_prefix(indexed.as_str())
+                        .is_some_and(|tail| tail.starts_with(['.', '[']))
+            })
+            .cloned()
     }
 }

@@ -333,6 +333,9 @@ pub struct World {
     pub spec: WorldSpec,
     /// The vehicles, expanded, in entry order.
     pub vehicles: Vec<VehicleEntry>,
+    /// The `key=value` overrides applied to the file, as given (warnings about an overridden
+    /// value name the override, not the file's line).
+    pub overrides: Vec<(String, String)>,
 }
 
 /// Top-level keys of the one-vehicle world form that `[[vehicle]]` replaced.
@@ -386,7 +389,10 @@ impl World {
             Self::build(path.to_path_buf(), source, spec)
         };
         let e = match load(overrides) {
-            Ok(w) => return Ok(w),
+            Ok(mut w) => {
+                w.overrides = overrides.to_vec();
+                return Ok(w);
+            }
             Err(e) => e,
         };
         if overrides.is_empty() || load(&[]).is_err() {
@@ -502,6 +508,7 @@ impl World {
             source,
             spec,
             vehicles: Vec::new(),
+            overrides: Vec::new(),
         };
         world.validate()?;
         world.vehicles = world.expand()?;
@@ -600,6 +607,15 @@ impl World {
             return Err(self.invalid("dt_s", format!("must be ≤ {MAX_DT_S} s, got {}", s.dt_s)));
         }
         pos("duration_s", s.duration_s)?;
+        if s.duration_s < s.dt_s {
+            return Err(self.invalid(
+                "duration_s",
+                format!(
+                    "{} s is shorter than one step (dt_s = {} s): the run would take no step",
+                    s.duration_s, s.dt_s
+                ),
+            ));
+        }
         if s.duration_s / s.dt_s > 1.0e10 {
             return Err(self.invalid("duration_s", "more than 1e10 steps"));
         }

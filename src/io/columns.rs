@@ -94,6 +94,7 @@ panels! {
     ROTOR_SPEED = "rotor_speed", "rotor speed [rad/s]", Rotors;
     CURRENT_RATIO = "current_ratio", "current ratio I/I∞", Rotors;
     ROTOR_FLAGS = "rotor_flags", "current estimate saturated", Rotors;
+    ESC_FLAGS = "esc_flags", "ESC at its current limit", Rotors;
     POWER = "power", "power drawn [W]", Energy;
     SOC = "soc", "state of charge", Energy;
     BATTERY_CURRENT = "battery_current", "battery current [A]", Energy;
@@ -622,6 +623,14 @@ pub const ROTOR: &[Column<RotorSample>] = &[
         "",
         "estimate saturated",
         |r| flag(r.est_saturated)
+    ),
+    col!(
+        "current_limited",
+        Int,
+        ESC_FLAGS,
+        "",
+        "at the ESC's current limit",
+        |r| flag(r.current_limited)
     ),
 ];
 

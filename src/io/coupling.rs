@@ -52,12 +52,11 @@ pub fn coupling_curve(
 ) -> Result<CouplingCurve> {
     let bad = |field: &str, m: String| Error::invalid(&world.path, field, m);
     let entry = match vehicle {
-        Some(name) => world.vehicle(name).ok_or_else(|| {
-            let known: Vec<&str> = world.vehicles.iter().map(|v| v.name.as_str()).collect();
-            bad(
-                "vehicle",
-                format!("no vehicle `{name}` (known: {})", known.join(", ")),
-            )
+        Some(name) => world.vehicle(name).ok_or_else(|| Error::UnknownName {
+            path: world.path.clone(),
+            kind: "vehicle",
+            name: name.to_string(),
+            known: world.vehicles.iter().map(|v| v.name.clone()).collect(),
         })?,
         None => world
             .vehicles
@@ -76,6 +75,12 @@ pub fn coupling_curve(
         .ok_or_else(|| bad("coil.transmitter", "no [[coil.transmitter]]".into()))?;
     if !(offset_m.is_finite() && tilt_rad.is_finite()) {
         return Err(bad("offset_m", "offset and tilt must be finite".into()));
+    }
+    if tilt_rad.abs() >= std::f64::consts::FRAC_PI_2 {
+        return Err(bad(
+            "tilt_rad",
+            format!("{tilt_rad} rad turns the receiver past edge-on (|tilt| < π/2 = 1.5708 rad)"),
+        ));
     }
     if let Some(g) = gaps_m.iter().find(|g| !g.is_finite() || **g <= 0.0) {
         return Err(bad(

@@ -6,8 +6,8 @@
 //! pairs) but draws each glyph's ink box at the pen, ignoring the glyph's left side bearing: a
 //! glyph with a small or negative bearing (`J`) moves right, one with a large bearing (`I`)
 //! moves left, and "DJI" reads "D JI". [`draw_text`] lays a string out itself — the pen of each
-//! glyph from plotters' kerned measure of the text before it, plus the glyph's bearing read from
-//! the font's `hmtx` table — and draws it a glyph at a time; every word of a figure (titles,
+//! glyph from plotters' kerned measure of the text before it, plus the glyph's bearing from the
+//! font's `hmtx` table (read with ttf-parser) — and draws it a glyph at a time; every word of a figure (titles,
 //! axis names, legends, bar labels) goes through it. Tick labels (digits, signs and points,
 //! whose bearings differ by under half a pixel) are plotters' own.
 
@@ -35,106 +35,22 @@ pub(crate) fn register() -> Result<(), String> {
     .clone()
 }
 
-/// The tables of the bundled font that place a glyph: where `cmap`'s Unicode BMP subtable
-/// (format 4) and `hmtx` start, and `hhea`'s count of long metrics.
-struct Tables {
-    cmap4: usize,
-    hmtx: usize,
-    long_metrics: usize,
+/// The bundled font parsed (once per process) by ttf-parser, for its glyphs' metrics.
+fn face() -> Option<&'static ttf_parser::Face<'static>> {
+    static FACE: OnceLock<Option<ttf_parser::Face<'static>>> = OnceLock::new();
+    FACE.get_or_init(|| ttf_parser::Face::parse(FONT, 0).ok())
+        .as_ref()
 }
 
-fn u16_at(b: &[u8], i: usize) -> Option<u16> {
-    Some(u16::from_be_bytes([*b.get(i)?, *b.get(i + 1)?]))
-}
-
-fn u32_at(b: &[u8], i: usize) -> Option<u32> {
-    Some(u32::from_be_bytes([
-        *b.get(i)?,
-        *b.get(i + 1)?,
-        *b.get(i + 2)?,
-        *b.get(i + 3)?,
-    ]))
-}
-
-fn tables() -> Option<&'static Tables> {
-    static T: OnceLock<Option<Tables>> = OnceLock::new();
-    T.get_or_init(|| {
-        let b = FONT;
-        let table = |tag: &[u8; 4]| {
-            (0..usize::from(u16_at(b, 4)?))
-                .map(|i| 12 + 16 * i)
-                .find(|&r| b.get(r..r + 4) == Some(tag))
-                .and_then(|r| u32_at(b, r + 8))
-                .map(|o| o as usize)
-        };
-        let cmap = table(b"cmap")?;
-        let cmap4 = (0..usize::from(u16_at(b, cmap + 2)?))
-            .map(|i| cmap + 4 + 8 * i)
-            .filter(|&r| {
-                matches!(
-                    (u16_at(b, r), u16_at(b, r + 2)),
-                    (Some(3), Some(1)) | (Some(0), Some(3))
-                )
-            })
-            .filter_map(|r| Some(cmap + u32_at(b, r + 4)? as usize))
-            .find(|&s| u16_at(b, s) == Some(4))?;
-        Some(Tables {
-            cmap4,
-            hmtx: table(b"hmtx")?,
-            long_metrics: usize::from(u16_at(b, table(b"hhea")? + 34)?),
-        })
-    })
-    .as_ref()
-}
-
-/// The glyph of `c` (0, the missing glyph, for a character the font lacks).
-fn glyph(t: &Tables, c: char) -> u16 {
-    let b = FONT;
-    let Ok(c) = u16::try_from(u32::from(c)) else {
-        return 0;
-    };
-    let s = t.cmap4;
-    let Some(segs) = u16_at(b, s + 6).map(|n| usize::from(n / 2)) else {
-        return 0;
-    };
-    let (ends, starts) = (s + 14, s + 16 + 2 * segs);
-    let (deltas, ranges) = (starts + 2 * segs, starts + 4 * segs);
-    for i in 0..segs {
-        let (Some(end), Some(start)) = (u16_at(b, ends + 2 * i), u16_at(b, starts + 2 * i)) else {
-            return 0;
-        };
-        if c > end {
-            continue;
-        }
-        if c < start {
-            return 0;
-        }
-        let delta = u16_at(b, deltas + 2 * i).unwrap_or(0);
-        let range = usize::from(u16_at(b, ranges + 2 * i).unwrap_or(0));
-        if range == 0 {
-            return c.wrapping_add(delta);
-        }
-        let at = ranges + 2 * i + range + 2 * usize::from(c - start);
-        return match u16_at(b, at) {
-            Some(0) | None => 0,
-            Some(g) => g.wrapping_add(delta),
-        };
-    }
-    0
-}
-
-/// The advance and left side bearing of `c`, in font units.
+/// The advance and left side bearing of `c`, in font units (the missing glyph's for a
+/// character the font lacks).
 fn metrics(c: char) -> Option<(f64, f64)> {
-    let t = tables()?;
-    let g = usize::from(glyph(t, c));
-    let last = t.long_metrics.checked_sub(1)?;
-    let adv = u16_at(FONT, t.hmtx + 4 * g.min(last))?;
-    let lsb = if g < t.long_metrics {
-        u16_at(FONT, t.hmtx + 4 * g + 2)?
-    } else {
-        u16_at(FONT, t.hmtx + 4 * t.long_metrics + 2 * (g - t.long_metrics))?
-    };
-    Some((f64::from(adv), f64::from(lsb as i16)))
+    let f = face()?;
+    let g = f.glyph_index(c).unwrap_or(ttf_parser::GlyphId(0));
+    Some((
+        f64::from(f.glyph_hor_advance(g)?),
+        f64::from(f.glyph_hor_side_bearing(g)?),
+    ))
 }
 
 /// Measures text at 16 times the size drawn, so that plotters' whole-pixel measure is exact to
@@ -219,7 +135,8 @@ mod tests {
         assert_eq!(metrics('D'), Some((1577.0, 201.0)));
         assert_eq!(metrics('J'), Some((604.0, -106.0)));
         assert_eq!(metrics('I'), Some((604.0, 201.0)));
-        let t = tables().expect("the font's tables");
-        assert_eq!((glyph(t, 'D'), glyph(t, '\u{10FFFF}')), (39, 0));
+        let f = face().expect("the bundled font parses");
+        assert_eq!(f.glyph_index('D'), Some(ttf_parser::GlyphId(39)));
+        assert_eq!(f.glyph_index('\u{10FFFF}'), None);
     }
 }

@@ -10,6 +10,17 @@ use std::path::Path;
 /// estimator on, keeping rows with `t_s ≥ from_s` and a finite ratio in (0, 2).
 pub fn read_points(path: &Path, rotor: usize, from_s: f64) -> Result<Vec<(f64, f64)>> {
     let c = Columns::read(path)?;
+    // The rotors the CSV holds: a rotor it does not have is named as such.
+    let rotors = (1..)
+        .take_while(|i| c.get(&format!("rotor{i}_height_m")).is_some())
+        .count();
+    if rotors > 0 && !(1..=rotors).contains(&rotor) {
+        return Err(Error::invalid(
+            path,
+            "rotor",
+            format!("rotor {rotor}: the vehicle has rotors 1 to {rotors}"),
+        ));
+    }
     let col = |name: String| -> Result<&[f64]> {
         c.get(&name).ok_or_else(|| Error::UnknownName {
             path: path.to_path_buf(),

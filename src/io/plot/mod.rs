@@ -86,8 +86,10 @@ fn layer(label: &str) -> Layer {
 
 /// Where a vehicle's current-based estimates mean something, sample by sample: in ground
 /// effect (every rotor over a surface below the estimator's ceiling: the table's flag in its
-/// modes panel, when the vehicle has one) with no rotor's estimate saturated (the rotor flags
-/// panel). `None` when the table has neither flag; with the legend's words for the rest.
+/// modes panel, when the vehicle has one), no rotor's estimate saturated (the rotor flags
+/// panel) and no ESC at its current limit (the ESC flags panel: the estimate assumes a rotor at
+/// a steady speed, paper 000's eq. 7, and a limited ESC is accelerating it). `None` when the
+/// table has none of the flags; with the legend's words for the rest.
 fn estimate_valid(c: &Columns, layout: &Layout) -> Option<(Vec<bool>, String)> {
     let flag = |i: usize| c.get(&layout.names()[i]);
     let in_ge = layout
@@ -98,6 +100,7 @@ fn estimate_valid(c: &Columns, layout: &Layout) -> Option<(Vec<bool>, String)> {
     let saturated: Vec<&[f64]> = layout
         .panel(columns::ROTOR_FLAGS)
         .iter()
+        .chain(layout.panel(columns::ESC_FLAGS))
         .filter_map(|&i| flag(i))
         .collect();
     if in_ge.is_none() && saturated.is_empty() {
@@ -111,9 +114,9 @@ fn estimate_valid(c: &Columns, layout: &Layout) -> Option<(Vec<bool>, String)> {
         })
         .collect();
     let words = if in_ge.is_some() {
-        "out of ground effect or an estimate saturated: estimates not drawn"
+        "out of ground effect, an estimate saturated or an ESC at its limit: estimates not drawn"
     } else {
-        "a rotor's estimate saturated: estimates not drawn"
+        "an estimate saturated or an ESC at its limit: estimates not drawn"
     };
     Some((valid, words.to_string()))
 }
@@ -225,7 +228,7 @@ fn table_figure(
     parts: &[Part],
 ) -> Result<()> {
     let valid = estimate_valid(c, layout);
-    let series: Vec<(String, Vec<Series>)> = parts
+    let series: Vec<(String, Vec<Series>, &Part)> = parts
         .iter()
         .map(|p| {
             let mut title = unit_title(p.panel, p.unit);
@@ -246,15 +249,46 @@ fn table_figure(
                     }
                 }
             }
-            (title, s)
+            (title, s, p)
         })
-        .filter(|(_, s)| !s.is_empty())
+        .filter(|(_, s, _)| !s.is_empty())
         .collect();
+    let limited = esc_free(c, layout);
     let drawn: Vec<Panel> = series
         .iter()
-        .map(|(title, s)| over_time(t, title.clone(), s, valid.as_ref()))
+        .map(|(title, s, part)| {
+            let mut panel = over_time(t, title.clone(), s, valid.as_ref());
+            // The currents' panel shades where an ESC held its limit: the current there is the
+            // ESC's, not the speed loop's ask (and may lie beyond the axis).
+            if part.panel.key == columns::ROTOR_CURRENT.key
+                && let Some(free) = &limited
+            {
+                let spans = invalid_spans(t, free);
+                if !spans.is_empty() {
+                    panel.shade = spans;
+                    panel.shade_label = "an ESC at its current limit".into();
+                }
+            }
+            panel
+        })
         .collect();
     chart::panels(path, title, "t [s]", &drawn).map_err(|e| draw_err(path, e))
+}
+
+/// Sample by sample, whether every ESC was clear of its current limit (the table's ESC flags
+/// panel); `None` for a CSV without the flags.
+fn esc_free(c: &Columns, layout: &Layout) -> Option<Vec<bool>> {
+    let flags: Vec<&[f64]> = layout
+        .panel(columns::ESC_FLAGS)
+        .iter()
+        .filter_map(|&i| c.get(&layout.names()[i]))
+        .collect();
+    let n = flags.first()?.len();
+    Some(
+        (0..n)
+            .map(|k| flags.iter().all(|f| f.get(k).is_none_or(|v| *v == 0.0)))
+            .collect(),
+    )
 }
 
 fn draw_err(path: &Path, e: String) -> Error {

@@ -17,13 +17,17 @@ pub fn endurance(
     if curve.is_empty() {
         return Err("the vehicle has no battery to size".into());
     }
-    let best = best_endurance(v);
     let t_max = curve.iter().map(|p| p.1).fold(0.0, f64::max) * 1.15;
+    // A mark outside the plotted capacities is left out (with its legend entry), never drawn
+    // pinned to the frame.
+    let shown = |c_ah: f64, t_min: f64| (range_ah.0..=range_ah.1).contains(&c_ah) && t_min <= t_max;
+    let best = best_endurance(v).filter(|b| shown(b.capacity_ah, b.endurance_min));
     let measured = v
         .file
         .measured
         .and_then(|m| m.endurance_min)
-        .zip(v.file.battery);
+        .zip(v.file.battery)
+        .filter(|(m, bat)| shown(bat.capacity_ah, *m));
     let blue = RGBColor(0, 0, 255);
     let mut keys = vec![(
         Key::Line {

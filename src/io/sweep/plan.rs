@@ -174,6 +174,18 @@ pub fn plan(
             SetSpec::List(_) => None,
         })
         .collect();
+    // A key given twice would be set by the last, under the label of the first.
+    let mut seen = std::collections::BTreeSet::new();
+    for key in sets.iter().flat_map(|s| match s {
+        SetSpec::List(g) => g.keys.clone(),
+        SetSpec::Range(r) => vec![r.key.clone()],
+    }) {
+        if !seen.insert(key.clone()) {
+            return Err(format!(
+                "`{key}` is given twice: a sweep varies each key in one --set"
+            ));
+        }
+    }
     let mut groups = Vec::new();
     let mut placed = false;
     for s in sets {
@@ -327,6 +339,21 @@ impl std::fmt::Display for Shard {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_key_given_twice_is_refused() {
+        let sets = [
+            parse_set("vehicle.bench.sensor.noise_std_a=0,0.5").unwrap(),
+            parse_set("duration_s=15").unwrap(),
+            parse_set("vehicle.bench.sensor.noise_std_a=0").unwrap(),
+        ];
+        let e = plan(&sets, None).unwrap_err();
+        assert!(
+            e.contains("`vehicle.bench.sensor.noise_std_a` is given twice"),
+            "{e}"
+        );
+        assert_eq!(plan(&sets[..2], None).map(|c| c.len()), Ok(2));
+    }
 
     #[test]
     fn groups_parse_and_multiply() {
