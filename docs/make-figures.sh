@@ -7,7 +7,10 @@
 # Rerun viewer's pictures (patrol-viewer.png, hover-pad-3d.png, fleet-viewer.png) need the stock
 # viewer 0.36.3 (`pip install rerun-sdk==0.36.3`: `rerun` on PATH) and Xvfb with a Vulkan driver
 # (Debian: xvfb mesa-vulkan-drivers); without them they are left as they are, and the script says
-# so. Every run is deterministic: any machine draws the same plots. Runs go to runs/figures/.
+# so. The viewer's shots are of its whole window (1600 × 1000 logical pixels, 3200 × 2000 on
+# its default 2× scale) as each recording opens; the guide's hover-pad and fleet pictures are
+# crops of the 3D view made from such shots. Every run is deterministic: any machine draws the
+# same plots. Runs go to runs/figures/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bin=${1:-target/release/dronecoil}
