@@ -115,6 +115,25 @@ pub struct MultirotorConfig {
     pub gains: MultirotorGains,
 }
 
+impl MultirotorConfig {
+    /// Where it will be: its start (named `start_field`) and each waypoint, with the dotted
+    /// field of each, for the checks of its place in the world.
+    pub(crate) fn positions<'a>(
+        &'a self,
+        start_field: &str,
+    ) -> impl Iterator<Item = (String, [f64; 3])> + 'a {
+        let waypoints = self.trajectory.iter().flat_map(|t| t.waypoints.iter());
+        std::iter::once((start_field.to_string(), self.start.position_m)).chain(
+            waypoints.enumerate().map(|(k, w)| {
+                (
+                    format!("trajectory.waypoints[{k}].position_m"),
+                    w.position_m,
+                )
+            }),
+        )
+    }
+}
+
 /// Resolves entry `v` (grid offset `offset_m` applied to a multirotor's start and waypoints)
 /// against `model`'s kind; the error is the field at fault and why.
 pub(crate) fn resolve(

@@ -126,15 +126,7 @@ impl World {
                 continue;
             };
             let i = v.entry_index;
-            let points = std::iter::once(("start.position_m".to_string(), m.start.position_m))
-                .chain(m.trajectory.iter().flat_map(|t| {
-                    t.waypoints.iter().enumerate().map(|(k, w)| {
-                        (
-                            format!("trajectory.waypoints[{k}].position_m"),
-                            w.position_m,
-                        )
-                    })
-                }));
+            let points = m.positions("start.position_m");
             for (f, p) in points {
                 let off = p[0].abs().max(p[1].abs());
                 if g.enabled && off > g.half_extent_m {

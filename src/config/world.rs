@@ -764,15 +764,7 @@ impl World {
         } else {
             "trajectory.waypoints[0].position_m"
         };
-        let waypoints = m.trajectory.iter().flat_map(|t| t.waypoints.iter());
-        let points = std::iter::once((start_field.to_string(), m.start.position_m)).chain(
-            waypoints.enumerate().map(|(k, w)| {
-                (
-                    format!("trajectory.waypoints[{k}].position_m"),
-                    w.position_m,
-                )
-            }),
-        );
+        let points = m.positions(start_field);
         let g = &self.spec.ground;
         for (field, p) in points {
             let at = format!("[{}, {}, {}] m (vehicle `{name}`)", p[0], p[1], p[2]);

@@ -285,10 +285,7 @@ impl MultirotorAccumulator {
             steady,
             [(Cause::EscCurrent, limited), (Cause::JointStop, false)],
         );
-        let err: f64 = (0..3)
-            .map(|i| (s.truth.position_m[i] - s.reference.position_m[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        let err = s.position_error_m();
         if steady {
             self.pos.add(err);
             self.z

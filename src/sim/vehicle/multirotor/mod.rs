@@ -345,12 +345,7 @@ impl Multirotor {
         check_bodies(ctx.bodies, &self.bodies, &self.name, ctx.t_s)?;
         self.sense(ctx);
         if !self.faults.is_empty() {
-            let (p, r) = (
-                self.sample.truth.position_m,
-                self.sample.reference.position_m,
-            );
-            let d = ((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2) + (p[2] - r[2]).powi(2)).sqrt();
-            self.faults.track(d);
+            self.faults.track(self.sample.position_error_m());
         }
         if ctx.step.is_multiple_of(ctx.couple_every) {
             self.couple(ctx);
@@ -390,8 +385,7 @@ impl Multirotor {
 /// error, the tilt (and the tilt fed back, when it came from the currents) and the rotors at
 /// their ESC's current limit — a pack rarely fails on its own.
 fn state_at_stop(s: &MultirotorSample) -> String {
-    let (p, r) = (s.truth.position_m, s.reference.position_m);
-    let err_m = ((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2) + (p[2] - r[2]).powi(2)).sqrt();
+    let err_m = s.position_error_m();
     let [roll, pitch, _] = s.truth.rpy_rad;
     let mut out = format!(
         "at the stop: position error {:.1} mm, roll {:.1} mrad, pitch {:.1} mrad",

@@ -32,6 +32,14 @@ pub struct MultirotorSample {
     pub link: Option<LinkSample>,
 }
 
+impl MultirotorSample {
+    /// Distance of the body origin from its reference, m.
+    pub fn position_error_m(&self) -> f64 {
+        let (p, r) = (self.truth.position_m, self.reference.position_m);
+        ((p[0] - r[0]).powi(2) + (p[1] - r[1]).powi(2) + (p[2] - r[2]).powi(2)).sqrt()
+    }
+}
+
 /// A multirotor's true motion and heights (the physics engine's state).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Truth {
