@@ -133,6 +133,17 @@ pub enum Error {
         /// What happened, with the voltages or powers.
         message: String,
     },
+    /// The flight-controller firmware in the loop (Betaflight SITL) could not be found, started,
+    /// configured, or stopped answering.
+    #[error("t = {t_s:.4} s: vehicle `{vehicle}`: firmware: {message}")]
+    Firmware {
+        /// Simulation time (negative before the flight: the firmware's boot and configuration).
+        t_s: f64,
+        /// The vehicle.
+        vehicle: String,
+        /// What happened, with the port or file.
+        message: String,
+    },
     /// A batch ([`crate::batch::BatchSim`]) was asked for what it cannot do: no copies, a
     /// wrong number of seeds or rotor commands, a vehicle, observation or copy it does not have.
     #[error("{message}")]

@@ -63,6 +63,9 @@ pub struct VehicleSpec {
     /// Its receiver coil (the transmitters are the world's `[[coil.transmitter]]`).
     #[serde(default)]
     pub receiver: Option<ReceiverSpec>,
+    /// Flown by Betaflight's firmware in lockstep instead of dronecoil's cascade (multirotor).
+    #[serde(default)]
+    pub betaflight: Option<crate::control::betaflight::spec::BetaflightSpec>,
 }
 
 /// Layout of a fleet made by `count`: vehicle k (from 1) sits at column `(k−1) mod columns`, row

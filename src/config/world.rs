@@ -131,6 +131,7 @@ impl VehicleSpec {
             trajectory: None,
             battery: None,
             receiver: None,
+            betaflight: None,
         }
     }
 

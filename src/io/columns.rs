@@ -7,6 +7,7 @@
 //! apart: adding a signal is one line here.
 
 use crate::sim::vehicle::EnergySample;
+use crate::sim::vehicle::multirotor::FirmwareSample;
 use crate::sim::vehicle::nav::NavSample;
 use crate::sim::{BenchSample, MultirotorSample, RotorSample, SampleRef, Vehicle};
 use crate::wpt::charger::ChainSample;
@@ -121,6 +122,9 @@ panels! {
     GYRO_BIAS = "gyro_bias", "filter gyro bias [rad/s]", Navigation;
     ACCEL_BIAS = "accel_bias", "filter accelerometer bias [m/s²]", Navigation;
     NAV_FLAGS = "nav_flags", "sensor validity and filter flags", Navigation;
+    FW_MOTORS = "fw_motors", "firmware motor outputs (Betaflight's order)", Rotors;
+    FW_STICKS = "fw_sticks", "RC sticks sent to the firmware", Motion;
+    FW_STATE = "fw_state", "firmware armed, angle-mode switch", Motion;
 }
 
 /// The recording's entity under which `vehicle`'s signals are logged, one child a panel
@@ -759,6 +763,68 @@ pub const PACK: &[Column<EnergySample>] = &[
     ),
 ];
 
+/// The flight-controller firmware's signals, when one flies the vehicle.
+pub const FIRMWARE: &[Column<FirmwareSample>] = &[
+    col!(
+        "fw_motor1",
+        Float,
+        FW_MOTORS,
+        "1",
+        "motor 1 (rear right)",
+        |f| f.motor_outputs[0]
+    ),
+    col!(
+        "fw_motor2",
+        Float,
+        FW_MOTORS,
+        "1",
+        "motor 2 (front right)",
+        |f| f.motor_outputs[1]
+    ),
+    col!(
+        "fw_motor3",
+        Float,
+        FW_MOTORS,
+        "1",
+        "motor 3 (rear left)",
+        |f| f.motor_outputs[2]
+    ),
+    col!(
+        "fw_motor4",
+        Float,
+        FW_MOTORS,
+        "1",
+        "motor 4 (front left)",
+        |f| f.motor_outputs[3]
+    ),
+    col!("fw_throttle", Float, FW_STICKS, "1", "throttle", |f| f
+        .sticks
+        .throttle),
+    col!("fw_roll_stick", Float, FW_STICKS, "1", "roll stick", |f| f
+        .sticks
+        .roll),
+    col!(
+        "fw_pitch_stick",
+        Float,
+        FW_STICKS,
+        "1",
+        "pitch stick",
+        |f| f.sticks.pitch
+    ),
+    col!("fw_yaw_stick", Float, FW_STICKS, "1", "yaw stick", |f| f
+        .sticks
+        .yaw),
+    col!("fw_armed", Int, FW_STATE, "", "armed", |f| flag(f.armed)),
+    col!(
+        "fw_angle_switch",
+        Int,
+        FW_STATE,
+        "",
+        "angle-mode switch",
+        |f| { flag(f.sticks.angle_mode) }
+    ),
+];
+
 /// The vehicle type a CSV header was written for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Table {
@@ -794,6 +860,7 @@ pub struct Layout {
     labels: Vec<String>,
     panels: Vec<(Panel, Vec<usize>)>,
     nav: bool,
+    firmware: bool,
     link: bool,
     chain: bool,
     chain_keep: Vec<bool>,
@@ -808,9 +875,10 @@ impl Layout {
             SampleRef::Multirotor(_) => Table::Multirotor,
         };
         let nav = matches!(vehicle.sample(), SampleRef::Multirotor(s) if s.nav.is_some());
+        let firmware = matches!(vehicle.sample(), SampleRef::Multirotor(s) if s.firmware.is_some());
         let link = vehicle.link().is_some();
         let chain = vehicle.link().is_some_and(|l| l.chain.is_some());
-        Self::build(table, nav, vehicle.rotors().len(), link, chain)
+        Self::build(table, nav, firmware, vehicle.rotors().len(), link, chain)
     }
 
     /// The layout a `timeseries.csv` header was written with (`None`: the header is not one
@@ -819,17 +887,25 @@ impl Layout {
         let table = Table::of_header(names)?;
         let has = |key: &str| names.iter().any(|n| n == key);
         let nav = NAV.iter().all(|c| has(c.name));
+        let firmware = FIRMWARE.iter().all(|c| has(c.name));
         let rotors = (1..)
             .take_while(|i| has(&format!("rotor{i}_{}", ROTOR[0].name)))
             .count();
         let link = LINK.iter().all(|c| has(c.name));
         [false, true]
             .into_iter()
-            .map(|chain| Self::build(table, nav, rotors, link, link && chain))
+            .map(|chain| Self::build(table, nav, firmware, rotors, link, link && chain))
             .find(|l| l.names == names)
     }
 
-    fn build(table: Table, nav: bool, rotors: usize, link: bool, chain: bool) -> Self {
+    fn build(
+        table: Table,
+        nav: bool,
+        firmware: bool,
+        rotors: usize,
+        link: bool,
+        chain: bool,
+    ) -> Self {
         let mut l = Self {
             table,
             names: Vec::new(),
@@ -838,6 +914,7 @@ impl Layout {
             labels: Vec::new(),
             panels: Vec::new(),
             nav,
+            firmware,
             link,
             chain,
             chain_keep: Vec::new(),
@@ -849,6 +926,9 @@ impl Layout {
         }
         if nav {
             l.push_block(NAV);
+        }
+        if firmware {
+            l.push_block(FIRMWARE);
         }
         for i in 1..=rotors {
             ROTOR.iter().for_each(|c| {
@@ -960,6 +1040,9 @@ impl Layout {
                 if self.nav {
                     block(NAV, &s.nav.unwrap_or_default(), &mut f);
                 }
+                if self.firmware {
+                    block(FIRMWARE, &s.firmware.unwrap_or_default(), &mut f);
+                }
             }
         }
         for r in vehicle.rotors() {
@@ -1001,6 +1084,7 @@ mod tests {
             rows(BENCH),
             rows(MULTIROTOR),
             rows(NAV),
+            rows(FIRMWARE),
             rows(ROTOR),
             rows(LINK),
             rows(CHAIN),

@@ -4,7 +4,8 @@
 //! to then is flushed and kept (`metrics.json` records the error).
 //!
 //! Outputs: `DIR/metrics.json` (the world's), and per vehicle `DIR/<name>/timeseries.csv` and
-//! `DIR/<name>/metrics.json`.
+//! `DIR/<name>/metrics.json` (and `DIR/<name>/betaflight_diff_all.txt` for a vehicle flown by
+//! Betaflight: its configuration as the firmware reports it).
 
 use super::csv::CsvWriter;
 use super::metrics::bench::BenchAccumulator;
@@ -360,6 +361,10 @@ fn run_built(
         for ((name, m), v) in vehicles.iter().zip(sim.vehicles()) {
             let last = super::columns::Layout::of(v).values(v);
             m.write_with_final_state(&dir.join(name).join("metrics.json"), &last)?;
+            if let Some(diff) = v.as_multirotor().and_then(|q| q.firmware_diff_all()) {
+                let path = dir.join(name).join("betaflight_diff_all.txt");
+                std::fs::write(&path, format!("{diff}\n")).map_err(|e| Error::io(&path, e))?;
+            }
         }
     }
     let warnings = recorded.transpose()?.unwrap_or_default();

@@ -73,6 +73,9 @@ pub struct MultirotorMetrics {
     /// How the vehicle fared after each injected fault.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub faults: Vec<crate::sim::vehicle::faults::FaultReport>,
+    /// The flight-controller firmware that flew it and its version (`Betaflight 4.6.0 …`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub firmware: Option<String>,
     /// Time at an ESC's current limit.
     #[serde(flatten)]
     pub saturation: SaturationMetrics,
@@ -485,6 +488,7 @@ impl MultirotorAccumulator {
                 })
             }),
             faults: Vec::new(),
+            firmware: None,
             saturation: self.saturation.finish(),
         }
     }
@@ -502,6 +506,7 @@ impl MultirotorMetrics {
             m.accepted = e.accepted;
             m.rejected = e.rejected;
         }
+        self.firmware = vehicle.firmware_version().map(str::to_string);
         let name = vehicle.name();
         self.faults = vehicle.fault_reports(|t| {
             contacts

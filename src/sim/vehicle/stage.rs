@@ -53,6 +53,8 @@ pub(crate) struct BuildEnv<'a> {
     pub(crate) wind: Option<&'a WindSpec>,
     /// The folder the world's relative paths start from.
     pub(crate) base_dir: &'a std::path::Path,
+    /// The world file (for errors).
+    pub(crate) world_path: &'a std::path::Path,
     /// The world's seed.
     pub(crate) seed: u64,
 }
@@ -68,6 +70,7 @@ impl<'a> BuildEnv<'a> {
             downwash: world.spec.downwash,
             wind: world.spec.wind.as_ref(),
             base_dir: world.base_dir(),
+            world_path: &world.path,
             seed: world.spec.seed,
         }
     }

@@ -82,7 +82,7 @@ impl Autopilot {
     }
 
     /// The reference at `t_s`, with its accelerations for the controller.
-    fn target(&self, t_s: f64) -> TrajectorySample {
+    pub(crate) fn target(&self, t_s: f64) -> TrajectorySample {
         match (&self.trajectory, self.hold) {
             (Some(t), false) => t.sample(t_s),
             _ => TrajectorySample {

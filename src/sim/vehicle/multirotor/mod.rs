@@ -9,10 +9,13 @@
 
 mod air;
 mod autopilot;
+mod firmware;
 mod heights;
 mod sample;
 
-pub use sample::{AirSample, Estimate, MultirotorSample, MultirotorSetpoint, Reference, Truth};
+pub use sample::{
+    AirSample, Estimate, FirmwareSample, MultirotorSample, MultirotorSetpoint, Reference, Truth,
+};
 
 use super::energy::Energy;
 use super::faults::{FaultKind, FaultReport, Faults};
@@ -33,6 +36,7 @@ use crate::estimate::plane_fit::PlaneFit;
 use crate::power::onboard::Onboard;
 use air::AirState;
 use autopilot::Autopilot;
+use firmware::Firmware;
 use heights::CurrentHeights;
 use rapier3d::prelude::*;
 
@@ -44,6 +48,8 @@ pub struct Multirotor {
     body: RigidBodyHandle,
     pub(crate) rotors: Rotors,
     autopilot: Autopilot,
+    /// The flight-controller firmware that flies it instead of the autopilot's cascade.
+    firmware: Option<Firmware>,
     heights: CurrentHeights,
     nav: Option<Nav>,
     pub(crate) energy: Energy,
@@ -127,6 +133,49 @@ impl Multirotor {
             index,
         );
         let faults = Faults::new(&spec.faults, rotors.rotors.iter().map(|r| r.name.as_str()));
+        let hover_share_n = nominal_mass_kg * env.gravity_m_s2 / n as f64;
+        let firmware = match &spec.betaflight {
+            None => None,
+            Some(bf) => {
+                firmware::check_step(env.dt_s, env.world_path)?;
+                if super::stage::control_every(&config.control, env.dt_s) != 1 {
+                    return Err(Error::invalid(
+                        env.world_path,
+                        "vehicle.control.rate_hz",
+                        "a vehicle flown by Betaflight is controlled at every step (its gyro \
+                         cycle): leave rate_hz out",
+                    ));
+                }
+                if spec.sensors.imu.is_none() {
+                    return Err(Error::invalid(
+                        env.world_path,
+                        "vehicle.sensors.imu",
+                        "a vehicle flown by Betaflight needs an IMU: the firmware flies on its \
+                         gyro and accelerometer",
+                    ));
+                }
+                let com = physics.bodies[body].local_center_of_mass();
+                let layout: Vec<firmware::RotorLayout<'_>> = rotors
+                    .rotors
+                    .iter()
+                    .map(|r| firmware::RotorLayout {
+                        name: r.name.as_str(),
+                        hub_m: v3(r.hub_local - com),
+                        spin: r.spin,
+                    })
+                    .collect();
+                let r0 = &rotors.rotors[0];
+                let hover =
+                    r0.propeller.omega_for_thrust(hover_share_n) / r0.motor.params.omega_max_rad_s;
+                Some(Firmware::new(
+                    bf,
+                    env.world_path,
+                    &layout,
+                    hover,
+                    env.gravity_m_s2,
+                )?)
+            }
+        };
         let autopilot = Autopilot::new(
             layout.controller,
             config.trajectory.as_ref().map(Trajectory::new),
@@ -154,14 +203,16 @@ impl Multirotor {
             ),
             air,
             faults,
-            hover_share_n: nominal_mass_kg * env.gravity_m_s2 / n as f64,
+            hover_share_n,
             rotors,
             mode: Mode::BuiltIn,
             sample: MultirotorSample {
                 rotors: vec![RotorSample::default(); n],
                 nav: spec.sensors.any().then(NavSample::default),
+                firmware: firmware.as_ref().map(|_| FirmwareSample::default()),
                 ..Default::default()
             },
+            firmware,
         })
     }
 
@@ -174,6 +225,16 @@ impl Multirotor {
     /// at or after a time.
     pub fn fault_reports(&self, crashed_after: impl Fn(f64) -> bool) -> Vec<FaultReport> {
         self.faults.reports(crashed_after)
+    }
+
+    /// The flight-controller firmware's version line, when one flies it (once started).
+    pub fn firmware_version(&self) -> Option<&str> {
+        self.firmware.as_ref().and_then(Firmware::version)
+    }
+
+    /// The firmware's `diff all` after its configuration, when one flies it.
+    pub fn firmware_diff_all(&self) -> Option<&str> {
+        self.firmware.as_ref().and_then(Firmware::diff_all)
     }
 
     /// The navigation filter's estimate, when it runs.
@@ -219,7 +280,13 @@ impl Multirotor {
     /// Spins the motors up to hover in free air and takes the first sample; a pack that cannot
     /// carry the first load is an error here, before the first step.
     pub(crate) fn start(&mut self, weight_n: f64, ctx: &StepCtx) -> Result<()> {
-        self.rotors.spin_up(weight_n / self.rotors.len() as f64);
+        if let Some(f) = self.firmware.as_mut() {
+            // The firmware arms and spins the motors up itself, from rest.
+            self.rotors.spin_up(0.0);
+            f.start(&self.name)?;
+        } else {
+            self.rotors.spin_up(weight_n / self.rotors.len() as f64);
+        }
         self.sense(ctx);
         self.couple(ctx);
         self.step_energy(0.0, 0.0)
@@ -318,7 +385,15 @@ impl Multirotor {
                 let from_s = self.autopilot.feedback_from_s;
                 self.heights.offer(nav, s.t_s, from_s, ctx.scene);
             }
-            if self.mode == Mode::BuiltIn {
+            if self.mode == Mode::BuiltIn
+                && let Some(f) = self.firmware.as_mut()
+            {
+                self.rotors.require_thrust(self.hover_share_n);
+                let ekf_on = self.nav.as_ref().is_some_and(|n| n.ekf.is_some());
+                let target = self.autopilot.target(s.t_s);
+                f.control(s, ekf_on, &target, &self.name, &mut self.rotors, ctl_dt)?;
+                s.firmware = Some(f.sample);
+            } else if self.mode == Mode::BuiltIn {
                 s.estimate.fed_back = self.autopilot.control(
                     s,
                     &self.heights,

@@ -30,6 +30,8 @@ pub struct MultirotorSample {
     pub rotors: Vec<RotorSample>,
     /// The inductive link (held between coupling evaluations), with a receiver.
     pub link: Option<LinkSample>,
+    /// The flight-controller firmware, when one flies it.
+    pub firmware: Option<FirmwareSample>,
 }
 
 impl MultirotorSample {
@@ -108,4 +110,17 @@ pub struct MultirotorSetpoint {
     pub position_m: [f64; 3],
     /// Heading, rad.
     pub yaw_rad: f64,
+}
+
+/// What the firmware did at one step (all of it read from the lockstep exchange, so a run's
+/// rows do not depend on the wall clock).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FirmwareSample {
+    /// Its motor outputs, Betaflight's motors 1–4, 0–1.
+    pub motor_outputs: [f64; 4],
+    /// The sticks it was sent.
+    pub sticks: crate::control::betaflight::pilot::Sticks,
+    /// Whether it is armed: a motor output above Betaflight's `mincommand`, which it writes to
+    /// every motor while disarmed (armed, it idles at `dshot_idle_value`, 5.5 % by default).
+    pub armed: bool,
 }
