@@ -336,12 +336,13 @@ fn a_firmware_that_stops_answering_ends_the_run_with_its_outputs_written() {
     let _one = serial();
     let real = std::fs::canonicalize(firmware()).unwrap();
     let bin = tempfile::tempdir().unwrap();
-    // The firmware itself, stopped (SIGSTOP) 2 s after each start.
+    // The firmware itself, stopped (SIGSTOP) 4 s after each start: in the flight, after its
+    // boots (each well under a second).
     let wrapper = bin.path().join("stopping_firmware");
     std::fs::write(
         &wrapper,
         format!(
-            "#!/bin/sh\n(sleep 2; kill -STOP $$) &\nexec {} \"$@\"\n",
+            "#!/bin/sh\n(sleep 4; kill -STOP $$) &\nexec {} \"$@\"\n",
             real.display()
         ),
     )
