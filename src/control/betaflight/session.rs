@@ -198,7 +198,7 @@ impl Session {
             let mut link = Link::start(binary, dir, origin, timeout)?;
             match configure(&mut link) {
                 Ok(done) => break done,
-                Err(e) if attempt < 2 && e.starts_with("the CLI did not answer `#`") => {
+                Err(e) if attempt < 2 && retryable(&e) => {
                     attempt += 1;
                     drop(link);
                     let _ = std::fs::remove_file(dir.join("eeprom.bin"));
@@ -207,8 +207,15 @@ impl Session {
             }
         };
         // Second boot: the flight, from a deterministic start.
-        let mut link = Link::start(binary, dir, origin, timeout)?;
-        let mut t = boot(&mut link, &rest, &ch, timeout)?;
+        let mut attempt = 0;
+        let (mut link, mut t) = loop {
+            let mut link = Link::start(binary, dir, origin, timeout)?;
+            match boot(&mut link, &rest, &ch, timeout) {
+                Ok(t) => break (link, t),
+                Err(e) if attempt < 2 && retryable(&e) => attempt += 1,
+                Err(e) => return Err(e),
+            }
+        };
         link.set_timeout(flight_timeout);
         // UART1 is left free (for Betaflight Configurator; `msp_send` takes it when asked).
         link.disconnect();
@@ -257,6 +264,12 @@ impl Session {
     }
 }
 
+/// Whether a boot that failed so is started again (rarely, a firmware boots without serving its
+/// UART1; a new process does).
+fn retryable(e: &str) -> bool {
+    e.starts_with("the CLI did not answer `#`") || e.starts_with("the firmware's serial port")
+}
+
 /// Waits for the firmware's serial port (its init done), then starts the lockstep: the first
 /// states are sent one by one until the firmware's first gyro cycle answers. Returns the next
 /// state's time.
@@ -277,10 +290,11 @@ fn boot(
                 link.dir.join("firmware.log").display()
             ));
         }
-        if t0.elapsed() > timeout {
+        let wait = timeout.min(Duration::from_secs(3));
+        if t0.elapsed() > wait {
             return Err(format!(
                 "the firmware's serial port did not open within {:.1} s",
-                timeout.as_secs_f64()
+                wait.as_secs_f64()
             ));
         }
         std::thread::sleep(Duration::from_millis(10));
