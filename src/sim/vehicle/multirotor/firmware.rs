@@ -24,7 +24,8 @@ static STARTED: AtomicUsize = AtomicUsize::new(0);
 pub(crate) struct Firmware {
     spec: BetaflightSpec,
     binary: PathBuf,
-    world_dir: PathBuf,
+    /// The CLI lines applied at start (read once, at load).
+    lines: Vec<String>,
     session: Option<Session>,
     pilot: Pilot,
     /// Per Betaflight motor (1–4): the rotor's index in the model.
@@ -76,7 +77,7 @@ impl Firmware {
         }
         Ok(Self {
             binary: firmware_path(spec, &world_dir),
-            world_dir,
+            lines,
             spec: spec.clone(),
             session: None,
             pilot: Pilot::new(spec.pilot.clone(), hover_throttle, gravity_m_s2),
@@ -108,8 +109,6 @@ impl Firmware {
 
     /// Boots and configures the firmware (before the first step).
     pub(crate) fn start(&mut self, vehicle: &str) -> Result<()> {
-        let lines =
-            cli_lines(&self.spec, &self.world_dir).map_err(|m| firmware_error(-1.0, vehicle, m))?;
         let k = STARTED.fetch_add(1, Ordering::Relaxed);
         let dir = std::env::temp_dir().join(format!(
             "dronecoil-betaflight-{}-{k}-{vehicle}",
@@ -119,7 +118,7 @@ impl Firmware {
         let session = Session::start(&SessionStart {
             binary: &self.binary,
             dir: &dir,
-            lines: &lines,
+            lines: &self.lines,
             origin: self.origin(),
             timeout: Duration::from_secs_f64(self.spec.timeout_s),
             boot_s: self.spec.boot_s,
